@@ -1,0 +1,217 @@
+//! Orchestration: the only module that touches both files and physics. Reads study and offset
+//! files, runs the pure layers, writes results.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::report::plots;
+use crate::sim::filter::filtfilt;
+use crate::sim::{Indicators, SimError, Simulator, indicators};
+use crate::study::{Study, StudyError};
+
+/// Errors at the edge of the tool. `BadInput` maps to exit code 2.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// The user's input is wrong (study file, offsets file, options, output folder).
+    #[error("{0}")]
+    BadInput(String),
+    /// Something failed while running (e.g. a disk filled up).
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl AppError {
+    /// Process exit code: 2 for bad input, 1 otherwise.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            AppError::BadInput(_) => 2,
+            AppError::Failed(_) => 1,
+        }
+    }
+}
+
+impl From<StudyError> for AppError {
+    fn from(e: StudyError) -> Self {
+        AppError::BadInput(e.to_string())
+    }
+}
+
+impl From<SimError> for AppError {
+    fn from(e: SimError) -> Self {
+        AppError::BadInput(e.to_string())
+    }
+}
+
+/// Reads, parses and validates a study file.
+pub fn load_study(path: &Path) -> Result<Study, AppError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| AppError::BadInput(format!("cannot read study file {}: {e}", path.display())))?;
+    let study = Study::from_toml(&text)
+        .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
+    study
+        .validate()
+        .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
+    Ok(study)
+}
+
+/// Reads support offsets [mm], one number per line (blank lines and `#` comments skipped),
+/// and returns them in metres.
+pub fn read_offsets_mm(path: &Path) -> Result<Vec<f64>, AppError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| AppError::BadInput(format!("cannot read offsets file {}: {e}", path.display())))?;
+    parse_offsets_mm(&text).map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))
+}
+
+/// Parses offsets [mm] one per line; returns metres. Errors name the line and the value.
+pub fn parse_offsets_mm(text: &str) -> Result<Vec<f64>, String> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.split('#').next().unwrap_or("").trim();
+        if t.is_empty() {
+            continue;
+        }
+        let v: f64 = t
+            .parse()
+            .map_err(|_| format!("line {}: {t:?} is not a number (offset in mm)", i + 1))?;
+        if !v.is_finite() {
+            return Err(format!("line {}: offset {t:?} must be a finite number of mm", i + 1));
+        }
+        out.push(v * 1e-3);
+    }
+    Ok(out)
+}
+
+/// Result of `ocrtol simulate`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulateReport {
+    /// Window indicators.
+    #[serde(flatten)]
+    pub indicators: Indicators,
+    /// Time steps integrated.
+    pub steps: usize,
+    /// Wall time of the whole command's computation [s].
+    pub elapsed_s: f64,
+    /// Wall time to assemble the model and its modal basis or factorisation [s].
+    pub build_s: f64,
+    /// Wall time of the time integration [s].
+    pub run_s: f64,
+    /// Rail modes kept (modal solver).
+    pub modes: Option<usize>,
+    /// Window [m].
+    pub window_m: (f64, f64),
+}
+
+/// Runs one simulation and optionally writes its outputs to `out`.
+pub fn simulate(study: &Study, offsets: Option<Vec<f64>>, out: Option<&Path>) -> Result<SimulateReport, AppError> {
+    let t0 = Instant::now();
+    let sim = Simulator::new(&study.model())?;
+    let offsets = offsets.unwrap_or_else(|| vec![0.0; sim.supports()]);
+    sim.check_offsets(&offsets)?;
+    if let Some(dir) = out {
+        ensure_writable_dir(dir)
+            .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
+    }
+    let build_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let trace = sim.simulate_offsets(&offsets);
+    let run_s = t1.elapsed().as_secs_f64();
+    let filtered = filtfilt(&sim.filter, &trace.force);
+    let ind = indicators::from_series(&trace.force, &filtered, sim.window_steps.clone());
+    let report = SimulateReport {
+        indicators: ind,
+        steps: sim.steps,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+        build_s,
+        run_s,
+        modes: sim.modes(),
+        window_m: sim.window,
+    };
+    if let Some(dir) = out {
+        write_simulation(dir, study, &sim, &offsets, &trace.force, &filtered, &trace.head, &trace.rail, &report)?;
+    }
+    Ok(report)
+}
+
+fn io_fail(path: &Path) -> impl Fn(std::io::Error) -> AppError + '_ {
+    move |e| AppError::Failed(format!("cannot write {}: {e}", path.display()))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_simulation(
+    dir: &Path,
+    study: &Study,
+    sim: &Simulator,
+    offsets: &[f64],
+    force: &[f64],
+    filtered: &[f64],
+    head: &[f64],
+    rail: &[f64],
+    report: &SimulateReport,
+) -> Result<(), AppError> {
+    let mut csv = String::from("t_s,x_m,force_n,filtered_force_n,head_height_m,rail_height_m\n");
+    for n in 0..force.len() {
+        csv.push_str(&format!(
+            "{:.6},{:.6},{:.9},{:.9},{:.9e},{:.9e}\n",
+            sim.time(n),
+            sim.position(n),
+            force[n],
+            filtered[n],
+            head[n],
+            rail[n]
+        ));
+    }
+    let p = dir.join("contact_force.csv");
+    write_atomic(&p, csv.as_bytes()).map_err(io_fail(&p))?;
+    let x: Vec<f64> = (0..force.len()).map(|n| sim.position(n)).collect();
+    let svg = plots::contact_force_svg(&x, force, filtered, sim.window, &format!("{}: contact force", study.name))
+        .map_err(AppError::Failed)?;
+    let p = dir.join("contact_force.svg");
+    write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))?;
+    let u = sim.static_rail(offsets);
+    let w_mm: Vec<f64> = sim.rail.node_w(&u).iter().map(|w| w * 1e3).collect();
+    let sec = &sim.rail.section;
+    let h_mm: Vec<f64> = sec.support_height.iter().zip(offsets).map(|(a, b)| (a + b) * 1e3).collect();
+    let svg = plots::static_profile_svg(&sim.rail.mesh.node_x, &w_mm, &sec.support_x, &h_mm, &format!("{}: static equilibrium of the rail", study.name))
+        .map_err(AppError::Failed)?;
+    let p = dir.join("static_profile.svg");
+    write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))?;
+    let p = dir.join("indicators.json");
+    let json = serde_json::to_string_pretty(report).expect("report serialises");
+    write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))?;
+    Ok(())
+}
+
+/// Default output folder of a study: `reports/<name>/`.
+pub fn default_out(study: &Study) -> PathBuf {
+    PathBuf::from("reports").join(&study.name)
+}
+
+/// Human-readable table of indicators.
+pub fn indicator_table(r: &SimulateReport) -> String {
+    let i = &r.indicators;
+    let mut s = format!("window {:.1}–{:.1} m, {} steps\n", r.window_m.0, r.window_m.1, r.steps);
+    s.push_str(&format!("{:<28}{:>12}{:>12}\n", "contact force", "raw", "filtered"));
+    for (name, a, b) in [
+        ("max [N]", i.max, i.filtered_max),
+        ("min [N]", i.min, i.filtered_min),
+        ("mean [N]", i.mean, i.filtered_mean),
+        ("std [N]", i.std, i.filtered_std),
+    ] {
+        s.push_str(&format!("{name:<28}{a:>12.3}{b:>12.3}\n"));
+    }
+    s.push_str(&format!("{:<28}{:>12.3}\n", "statistical max (m+3s) [N]", i.stat_max));
+    s.push_str(&format!("{:<28}{:>12.3}\n", "statistical min (m-3s) [N]", i.stat_min));
+    s.push_str(&format!("{:<28}{:>12}\n", "contact loss in window", if i.contact_loss { "yes" } else { "no" }));
+    s.push_str(&format!("{:<28}{:>12.4}\n", "time without contact [-]", i.loss_time_fraction));
+    s.push_str(&format!(
+        "computed in {:.3} s (model {:.3} s{}, time loop {:.3} s)\n",
+        r.elapsed_s,
+        r.build_s,
+        r.modes.map_or(String::new(), |m| format!(", {m} rail modes")),
+        r.run_s
+    ));
+    s
+}

@@ -1,0 +1,65 @@
+//! Command line (clap derive).
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Tolerance design of rigid overhead conductor rails.
+#[derive(Debug, Parser)]
+#[command(name = "ocrtol", version, about)]
+pub struct Cli {
+    /// What to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Monte Carlo method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Affine surrogate; direct simulation only for samples predicted to lose contact.
+    Surrogate,
+    /// Direct nonlinear simulation of every sample (for validation).
+    Direct,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one section (nominal, or with the support offsets of a file).
+    Simulate {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Support height offsets [mm], one per line, one line per support (end supports 0).
+        #[arg(long)]
+        offsets_mm: Option<PathBuf>,
+        /// Write the time series (CSV) and figures (SVG) to this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print exactly one JSON object on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Monte Carlo of support height errors for every σ of the study.
+    Montecarlo {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Samples per σ (default: the study's `errors.samples`).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Comma-separated σ values [mm] (default: the study's `errors.sigma_mm`).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        sigma_mm: Option<Vec<f64>>,
+        /// Surrogate (default) or direct simulation of every sample.
+        #[arg(long, value_enum, default_value_t = Method::Surrogate)]
+        method: Method,
+        /// Output folder (default: reports/<study name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the summary as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}

@@ -1,0 +1,12 @@
+//! ocrtol: tolerance design of rigid overhead conductor rails.
+//!
+//! Layers, each pure except the last: [`model`] (rail FE, pantograph, section) →
+//! [`sim`] (time integration, contact, indicators) → `stats` / `surrogate` (Monte Carlo) →
+//! [`study`] (study files) → `app` and `report` (files and terminal, used by the binary).
+
+pub mod app;
+pub mod cli;
+pub mod model;
+pub mod report;
+pub mod sim;
+pub mod study;

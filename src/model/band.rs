@@ -1,0 +1,430 @@
+//! Symmetric banded matrices (lower band stored row by row) and their LDLᵀ factorisation.
+//!
+//! The rail's stiffness, mass and damping matrices couple each degree of freedom only with the
+//! three following ones (two-node beam elements with two DOFs per node), so a half-bandwidth
+//! `kd = 3` band holds them exactly. No dense n×n matrix is ever formed.
+
+/// Symmetric band matrix: `data[i * (kd + 1) + d] = A[i][i - d]` for `d = 0..=kd`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymBand {
+    n: usize,
+    kd: usize,
+    data: Vec<f64>,
+}
+
+impl SymBand {
+    /// Zero matrix of order `n` and half-bandwidth `kd`.
+    pub fn zeros(n: usize, kd: usize) -> Self {
+        Self {
+            n,
+            kd,
+            data: vec![0.0; n * (kd + 1)],
+        }
+    }
+
+    /// Order of the matrix.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Half-bandwidth.
+    pub fn kd(&self) -> usize {
+        self.kd
+    }
+
+    /// Entry A[i][j] (zero outside the band).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        let d = i - j;
+        if d > self.kd {
+            0.0
+        } else {
+            self.data[i * (self.kd + 1) + d]
+        }
+    }
+
+    /// Adds `v` to A[i][j] (and, by symmetry, A[j][i]). Panics outside the band.
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (i, j) = if i >= j { (i, j) } else { (j, i) };
+        let d = i - j;
+        assert!(d <= self.kd, "entry ({i},{j}) outside the band");
+        self.data[i * (self.kd + 1) + d] += v;
+    }
+
+    /// Adds a dense symmetric block `blk` (row-major, m×m) on the consecutive DOFs starting at `first`.
+    pub fn add_block(&mut self, first: usize, m: usize, blk: &[f64]) {
+        for r in 0..m {
+            for c in 0..=r {
+                self.add(first + r, first + c, blk[r * m + c]);
+            }
+        }
+    }
+
+    /// `self = a * self + b * other` (same shape).
+    pub fn combine(&self, a: f64, other: &SymBand, b: f64) -> SymBand {
+        assert_eq!(self.n, other.n);
+        assert_eq!(self.kd, other.kd);
+        SymBand {
+            n: self.n,
+            kd: self.kd,
+            data: self
+                .data
+                .iter()
+                .zip(&other.data)
+                .map(|(x, y)| a * x + b * y)
+                .collect(),
+        }
+    }
+
+    /// y = A x.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        debug_assert!(x.len() == n && y.len() == n);
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            let row = &self.data[i * (kd + 1)..(i + 1) * (kd + 1)];
+            let mut s = row[0] * x[i];
+            for d in 1..=kd.min(i) {
+                let a = row[d];
+                s += a * x[i - d];
+                y[i - d] += a * x[i];
+            }
+            y[i] += s;
+        }
+    }
+
+    /// Y = A X for `r` vectors stored row-major (`x[i * r + j]`).
+    pub fn mul_multi(&self, x: &[f64], r: usize, y: &mut [f64]) {
+        if r == 1 {
+            return self.mul_vec(x, y);
+        }
+        let (n, kd) = (self.n, self.kd);
+        debug_assert!(x.len() == n * r && y.len() == n * r);
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            let row = &self.data[i * (kd + 1)..(i + 1) * (kd + 1)];
+            let xi = &x[i * r..(i + 1) * r];
+            {
+                let yi = &mut y[i * r..(i + 1) * r];
+                for (a, b) in yi.iter_mut().zip(xi) {
+                    *a += row[0] * b;
+                }
+            }
+            for d in 1..=kd.min(i) {
+                let a = row[d];
+                let j = i - d;
+                let (lo, hi) = y.split_at_mut(i * r);
+                let yj = &mut lo[j * r..(j + 1) * r];
+                let yi = &mut hi[..r];
+                let xj = &x[j * r..(j + 1) * r];
+                for k in 0..r {
+                    yi[k] += a * xj[k];
+                    yj[k] += a * xi[k];
+                }
+            }
+        }
+    }
+
+    /// Quadratic form xᵀ A x.
+    pub fn quad(&self, x: &[f64]) -> f64 {
+        let mut y = vec![0.0; self.n];
+        self.mul_vec(x, &mut y);
+        x.iter().zip(&y).map(|(a, b)| a * b).sum()
+    }
+
+    /// Number of negative pivots of the LDLᵀ factorisation of `self − σ·other` (Sylvester's law
+    /// of inertia: the number of generalised eigenvalues below σ), computed row by row without
+    /// storing the factor. `None` if a pivot is exactly zero or not finite.
+    pub fn inertia_shifted(&self, other: &SymBand, sigma: f64) -> Option<usize> {
+        assert!(self.kd == 3 && other.kd == 3 && other.n == self.n);
+        // Row i of L: e1 = L[i][i-1], e2 = L[i][i-2], e3 = L[i][i-3]. Kept from earlier rows:
+        // pivots d1 = D[i-1], d2 = D[i-2], d3 = D[i-3]; p1 = L[i-1][i-2], p2 = L[i-1][i-3],
+        // q1 = L[i-2][i-3]. Rows before the first are zero with unit pivots.
+        let (mut d1, mut d2, mut d3) = (1.0f64, 1.0f64, 1.0f64);
+        let (mut p1, mut p2, mut q1) = (0.0f64, 0.0f64, 0.0f64);
+        let mut neg = 0;
+        for (a, b) in self.data.chunks_exact(4).zip(other.data.chunks_exact(4)) {
+            let a3 = a[3] - sigma * b[3];
+            let a2 = a[2] - sigma * b[2];
+            let a1 = a[1] - sigma * b[1];
+            let e3 = a3 / d3;
+            let e2 = (a2 - e3 * d3 * q1) / d2;
+            let e1 = (a1 - e3 * d3 * p2 - e2 * d2 * p1) / d1;
+            let d = a[0] - sigma * b[0] - e3 * e3 * d3 - e2 * e2 * d2 - e1 * e1 * d1;
+            if d == 0.0 || !d.is_finite() {
+                return None;
+            }
+            neg += usize::from(d < 0.0);
+            q1 = p1;
+            p1 = e1;
+            p2 = e2;
+            d3 = d2;
+            d2 = d1;
+            d1 = d;
+        }
+        Some(neg)
+    }
+
+    /// LDLᵀ factorisation without pivoting. Returns `None` if a pivot is zero or not finite.
+    pub fn ldlt(&self) -> Option<BandLdlt> {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        // l[i*w + d] = L[i][i-d] for d >= 1; d[i] pivots.
+        let mut l = vec![0.0; n * w];
+        let mut dpiv = vec![0.0; n];
+        for i in 0..n {
+            let j0 = i.saturating_sub(kd);
+            for j in j0..i {
+                // L[i][j] = (A[i][j] - sum_{k=max(j0, j-kd)}^{j-1} L[i][k] D[k] L[j][k]) / D[j]
+                let mut s = self.data[i * w + (i - j)];
+                let k0 = j0.max(j.saturating_sub(kd));
+                for k in k0..j {
+                    s -= l[i * w + (i - k)] * dpiv[k] * l[j * w + (j - k)];
+                }
+                l[i * w + (i - j)] = s / dpiv[j];
+            }
+            let mut s = self.data[i * w];
+            for k in j0..i {
+                let lik = l[i * w + (i - k)];
+                s -= lik * lik * dpiv[k];
+            }
+            if s == 0.0 || !s.is_finite() {
+                return None;
+            }
+            dpiv[i] = s;
+        }
+        let inv_d = dpiv.iter().map(|d| 1.0 / d).collect();
+        Some(BandLdlt {
+            n,
+            kd,
+            l,
+            d: dpiv,
+            inv_d,
+        })
+    }
+}
+
+/// LDLᵀ factor of a [`SymBand`].
+#[derive(Debug, Clone)]
+pub struct BandLdlt {
+    n: usize,
+    kd: usize,
+    l: Vec<f64>,
+    d: Vec<f64>,
+    inv_d: Vec<f64>,
+}
+
+impl BandLdlt {
+    /// Order.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Number of negative pivots (Sylvester inertia: eigenvalues below the shift).
+    pub fn negative_pivots(&self) -> usize {
+        self.d.iter().filter(|&&d| d < 0.0).count()
+    }
+
+    /// Solves A x = b in place.
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        debug_assert_eq!(x.len(), n);
+        for i in 0..n {
+            let mut s = x[i];
+            for d in 1..=kd.min(i) {
+                s -= self.l[i * w + d] * x[i - d];
+            }
+            x[i] = s;
+        }
+        for i in 0..n {
+            x[i] *= self.inv_d[i];
+        }
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for d in 1..=kd.min(n - 1 - i) {
+                s -= self.l[(i + d) * w + d] * x[i + d];
+            }
+            x[i] = s;
+        }
+    }
+
+    /// Solves A X = B in place for `r` right-hand sides stored row-major (`x[i * r + j]`).
+    pub fn solve_multi_in_place(&self, x: &mut [f64], r: usize) {
+        if r == 1 {
+            return self.solve_in_place(x);
+        }
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        debug_assert_eq!(x.len(), n * r);
+        for i in 1..n {
+            let (head, tail) = x.split_at_mut(i * r);
+            let xi = &mut tail[..r];
+            for d in 1..=kd.min(i) {
+                let lij = self.l[i * w + d];
+                let xj = &head[(i - d) * r..(i - d + 1) * r];
+                for (a, b) in xi.iter_mut().zip(xj) {
+                    *a -= lij * b;
+                }
+            }
+        }
+        for i in 0..n {
+            let s = self.inv_d[i];
+            x[i * r..(i + 1) * r].iter_mut().for_each(|v| *v *= s);
+        }
+        for i in (0..n.saturating_sub(1)).rev() {
+            let (head, tail) = x.split_at_mut((i + 1) * r);
+            let xi = &mut head[i * r..];
+            for d in 1..=kd.min(n - 1 - i) {
+                let lji = self.l[(i + d) * w + d];
+                let xj = &tail[(d - 1) * r..d * r];
+                for (a, b) in xi.iter_mut().zip(xj) {
+                    *a -= lji * b;
+                }
+            }
+        }
+    }
+
+    /// Entries of A⁻¹ inside the band (Takahashi's recurrence), in the same layout as
+    /// [`SymBand`]: `z.get(i, j)` = (A⁻¹)[i][j] for |i − j| ≤ kd.
+    pub fn selected_inverse(&self) -> SymBand {
+        let (n, kd) = (self.n, self.kd);
+        let w = kd + 1;
+        let mut z = SymBand::zeros(n, kd);
+        // (A^-1) = D^-1 L^-1 + (I - L^T) A^-1  =>  for i descending:
+        //   Z[j][i] = - sum_{k=i+1}^{i+kd} L[k][i] Z[j][k]   (j = i+1..i+kd)
+        //   Z[i][i] = 1/D[i] - sum_{k=i+1}^{i+kd} L[k][i] Z[k][i]
+        for i in (0..n).rev() {
+            let kmax = kd.min(n - 1 - i);
+            for dj in (1..=kmax).rev() {
+                let j = i + dj;
+                let mut s = 0.0;
+                for dk in 1..=kmax {
+                    let k = i + dk;
+                    s -= self.l[k * w + dk] * z.get(j, k);
+                }
+                z.data[j * w + dj] = s;
+            }
+            let mut s = self.inv_d[i];
+            for dk in 1..=kmax {
+                let k = i + dk;
+                s -= self.l[k * w + dk] * z.get(k, i);
+            }
+            z.data[i * w] = s;
+        }
+        z
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn test_matrix(n: usize) -> SymBand {
+        let mut a = SymBand::zeros(n, 3);
+        for i in 0..n {
+            a.add(i, i, 10.0 + i as f64 * 0.1);
+            if i >= 1 {
+                a.add(i, i - 1, -2.0 + 0.01 * i as f64);
+            }
+            if i >= 2 {
+                a.add(i, i - 2, 0.5);
+            }
+            if i >= 3 {
+                a.add(i, i - 3, -0.25);
+            }
+        }
+        a
+    }
+
+    fn dense(a: &SymBand) -> Vec<Vec<f64>> {
+        (0..a.n())
+            .map(|i| (0..a.n()).map(|j| a.get(i, j)).collect())
+            .collect()
+    }
+
+    #[test]
+    fn solve_matches_matrix_product() {
+        // Residual of a well-conditioned system: rounding only, 1e-12 relative.
+        let a = test_matrix(40);
+        let f = a.ldlt().unwrap();
+        let x_true: Vec<f64> = (0..40).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut b = vec![0.0; 40];
+        a.mul_vec(&x_true, &mut b);
+        let mut x = b.clone();
+        f.solve_in_place(&mut x);
+        for (p, q) in x.iter().zip(&x_true) {
+            assert!((p - q).abs() < 1e-12, "{p} vs {q}");
+        }
+    }
+
+    #[test]
+    fn multi_rhs_equals_single() {
+        let a = test_matrix(25);
+        let f = a.ldlt().unwrap();
+        let r = 3;
+        let b: Vec<f64> = (0..25 * r).map(|k| ((k * 7 % 11) as f64) - 5.0).collect();
+        let mut xm = b.clone();
+        f.solve_multi_in_place(&mut xm, r);
+        for j in 0..r {
+            let mut xs: Vec<f64> = (0..25).map(|i| b[i * r + j]).collect();
+            f.solve_in_place(&mut xs);
+            for i in 0..25 {
+                assert!((xs[i] - xm[i * r + j]).abs() < 1e-13);
+            }
+        }
+    }
+
+    #[test]
+    fn multi_matvec_equals_single() {
+        let a = test_matrix(12);
+        let r = 2;
+        let x: Vec<f64> = (0..12 * r).map(|k| (k as f64).cos()).collect();
+        let mut ym = vec![0.0; 12 * r];
+        a.mul_multi(&x, r, &mut ym);
+        for j in 0..r {
+            let xs: Vec<f64> = (0..12).map(|i| x[i * r + j]).collect();
+            let mut ys = vec![0.0; 12];
+            a.mul_vec(&xs, &mut ys);
+            for i in 0..12 {
+                assert!((ys[i] - ym[i * r + j]).abs() < 1e-13);
+            }
+        }
+    }
+
+    #[test]
+    fn selected_inverse_matches_columns_of_inverse() {
+        let a = test_matrix(30);
+        let f = a.ldlt().unwrap();
+        let z = f.selected_inverse();
+        for j in 0..30 {
+            let mut e = vec![0.0; 30];
+            e[j] = 1.0;
+            f.solve_in_place(&mut e);
+            for i in j.saturating_sub(3)..(j + 4).min(30) {
+                assert!((z.get(i, j) - e[i]).abs() < 1e-14, "({i},{j})");
+            }
+        }
+    }
+
+    #[test]
+    fn inertia_counts_negative_eigenvalues() {
+        // diag(1..n) shifted by 4.5 has four negative eigenvalues.
+        let mut a = SymBand::zeros(8, 3);
+        for i in 0..8 {
+            a.add(i, i, i as f64 + 1.0 - 4.5);
+        }
+        assert_eq!(a.ldlt().unwrap().negative_pivots(), 4);
+        let t = test_matrix(20);
+        let mut eye = SymBand::zeros(20, 3);
+        for i in 0..20 {
+            eye.add(i, i, 1.0);
+        }
+        for sigma in [0.0, 5.0, 9.0, 11.0, 14.0] {
+            let direct = t.combine(1.0, &eye, -sigma).ldlt().unwrap().negative_pivots();
+            assert_eq!(t.inertia_shifted(&eye, sigma), Some(direct), "σ = {sigma}");
+        }
+        let d = dense(&test_matrix(5));
+        assert_eq!(d[4][1], -0.25);
+    }
+}

@@ -1,0 +1,105 @@
+//! Contact-force indicators over the window (EN 50317 / EN 50318 practice).
+
+use serde::{Deserialize, Serialize};
+
+use super::filter::{FiltFiltWorkspace, Iir};
+
+/// Indicators of one simulation over the window. Forces in N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Indicators {
+    /// Largest raw contact force [N].
+    pub max: f64,
+    /// Smallest raw contact force [N].
+    pub min: f64,
+    /// Mean raw contact force [N].
+    pub mean: f64,
+    /// Population standard deviation of the raw contact force [N].
+    pub std: f64,
+    /// Largest filtered contact force [N].
+    pub filtered_max: f64,
+    /// Smallest filtered contact force [N].
+    pub filtered_min: f64,
+    /// Mean filtered contact force [N].
+    pub filtered_mean: f64,
+    /// Standard deviation of the filtered contact force [N].
+    pub filtered_std: f64,
+    /// Statistical maximum mean + 3 std of the raw force [N].
+    pub stat_max: f64,
+    /// Statistical minimum mean − 3 std of the raw force [N].
+    pub stat_min: f64,
+    /// Whether the contact force is zero at any record of the window.
+    pub contact_loss: bool,
+    /// Fraction of window records without contact, in [0, 1].
+    pub loss_time_fraction: f64,
+    /// Whether contact is lost at any record from the start to the end of the window.
+    pub loss_any: bool,
+}
+
+/// max, min, mean, population std of a slice.
+pub fn moments(x: &[f64]) -> (f64, f64, f64, f64) {
+    let n = x.len() as f64;
+    let mut mx = f64::NEG_INFINITY;
+    let mut mn = f64::INFINITY;
+    let mut s = 0.0;
+    for &v in x {
+        mx = mx.max(v);
+        mn = mn.min(v);
+        s += v;
+    }
+    let mean = s / n;
+    let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    (mx, mn, mean, var.sqrt())
+}
+
+/// Indicators from the raw force of records 0..=last (`force`) and its filtered version.
+pub fn from_series(force: &[f64], filtered: &[f64], window: std::ops::Range<usize>) -> Indicators {
+    let w = &force[window.clone()];
+    let (max, min, mean, std) = moments(w);
+    let (fmax, fmin, fmean, fstd) = moments(&filtered[window.clone()]);
+    let lost = w.iter().filter(|&&f| f <= 0.0).count();
+    Indicators {
+        max,
+        min,
+        mean,
+        std,
+        filtered_max: fmax,
+        filtered_min: fmin,
+        filtered_mean: fmean,
+        filtered_std: fstd,
+        stat_max: mean + 3.0 * std,
+        stat_min: mean - 3.0 * std,
+        contact_loss: lost > 0,
+        loss_time_fraction: lost as f64 / w.len() as f64,
+        loss_any: force[..window.end].iter().any(|&f| f <= 0.0),
+    }
+}
+
+/// Indicators of a raw force series (records 0..=last), filtering it with `filter`.
+pub fn compute(force: &[f64], window: std::ops::Range<usize>, filter: &Iir) -> Indicators {
+    let mut out = vec![0.0; force.len()];
+    FiltFiltWorkspace::new(filter, force.len()).apply(force, &mut out);
+    from_series(force, &out, window)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moments_by_hand() {
+        let (mx, mn, mean, std) = moments(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!((mx, mn, mean), (4.0, 1.0, 2.5));
+        assert!((std - 1.25f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn loss_counted_in_window_only() {
+        let f = [0.0, 5.0, 0.0, 6.0, 7.0, 0.0];
+        let i = from_series(&f, &f, 1..5);
+        assert!(i.contact_loss);
+        assert!((i.loss_time_fraction - 0.25).abs() < 1e-15);
+        assert!(i.loss_any);
+        let j = from_series(&f, &f, 3..5);
+        assert!(!j.contact_loss && j.loss_any);
+    }
+}

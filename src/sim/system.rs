@@ -1,0 +1,258 @@
+//! A prepared simulator: the assembled model, its factorisations or modal basis, the contact
+//! point of every time step, and the filter. Built once per study; immutable and shareable
+//! between threads.
+
+use serde::{Deserialize, Serialize};
+
+use super::banded::BandedData;
+use super::filter::{Iir, butter_lowpass};
+use super::modal::ModalData;
+use super::newmark::Coeffs;
+use super::pantograph::PanStep;
+use super::settings::{RunSettings, Solver, StopAt, WindowSettings};
+use super::SimError;
+use crate::model::band::BandLdlt;
+use crate::model::modal::modal_basis;
+use crate::model::{
+    ContactSettings, ContactShape, DampingSettings, FlangeSettings, ModelError, Pantograph,
+    PantographSettings, RailModel, RailSettings, Section, SectionSettings, invalid,
+};
+
+/// Everything a single simulation depends on (the physical tables of a study file).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelSettings {
+    /// `[section]`.
+    pub section: SectionSettings,
+    /// `[rail]`.
+    pub rail: RailSettings,
+    /// `[flange]`.
+    pub flange: FlangeSettings,
+    /// `[damping]`.
+    pub damping: DampingSettings,
+    /// `[pantograph]`.
+    pub pantograph: PantographSettings,
+    /// `[contact]`.
+    pub contact: ContactSettings,
+    /// `[run]`.
+    pub run: RunSettings,
+    /// `[window]`.
+    pub window: WindowSettings,
+}
+
+/// Rail solver data.
+#[derive(Debug, Clone)]
+pub(crate) enum Backend {
+    Modal(ModalData),
+    Banded(BandedData),
+}
+
+/// A prepared simulator.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    /// The assembled rail.
+    pub rail: RailModel,
+    /// The settings it was built from.
+    pub settings: ModelSettings,
+    /// Penalty stiffness [N/m].
+    pub kp: f64,
+    /// Window [m].
+    pub window: (f64, f64),
+    /// Start position of the contact point [m].
+    pub x_start: f64,
+    /// Last position of the contact point [m].
+    pub x_end: f64,
+    /// Speed [m/s].
+    pub speed: f64,
+    /// Time step [s].
+    pub dt: f64,
+    /// Number of time steps; records are 0..=steps.
+    pub steps: usize,
+    /// Records whose contact point lies in the window.
+    pub window_steps: std::ops::Range<usize>,
+    /// The low-pass filter of the indicators.
+    pub filter: Iir,
+    pub(crate) shapes: Vec<ContactShape>,
+    pub(crate) k_factor: BandLdlt,
+    pub(crate) backend: Backend,
+    pub(crate) pan: PanStep,
+    /// Nominal static equilibrium of the rail (no pantograph) [m, rad].
+    pub u_static: Vec<f64>,
+}
+
+impl Simulator {
+    /// Validates the settings and prepares the model.
+    pub fn new(s: &ModelSettings) -> Result<Self, SimError> {
+        s.run.validate()?;
+        s.pantograph.validate()?;
+        s.contact.validate()?;
+        let section = Section::new(&s.section)?;
+        let rail = RailModel::new(&section, &s.rail, &s.flange, &s.damping)?;
+        let window = s.window.resolve(&section.support_x)?;
+        let dt = s.run.dt();
+        s.window.validate(dt)?;
+        let speed = s.run.speed();
+        let len = section.length();
+        let x_start = match s.run.x_start_m {
+            Some(x) => x,
+            None => section.support_x[s.section.end_spans_m.len().min(section.supports() - 1)],
+        };
+        if !(0.0..len).contains(&x_start) {
+            return Err(invalid("run.x_start_m", x_start, &format!("must lie in [0, {len}) m")).into());
+        }
+        if x_start > window.0 {
+            return Err(invalid(
+                "run.x_start_m",
+                x_start,
+                &format!("must not lie after the window start {} m", window.0),
+            )
+            .into());
+        }
+        let x_end = match s.run.stop_at {
+            StopAt::WindowEnd => window.1,
+            StopAt::LastSupport => len,
+        };
+        let steps = ((x_end - x_start) / (speed * dt) - 1e-9).ceil().max(1.0) as usize;
+        let mut shapes = Vec::with_capacity(steps + 1);
+        let mut hint = 0;
+        for n in 0..=steps {
+            let x = (x_start + speed * dt * n as f64).min(len);
+            let cs = rail.contact_shape(x, hint);
+            hint = cs.element;
+            shapes.push(cs);
+        }
+        let xs = |n: usize| x_start + speed * dt * n as f64;
+        let first = (0..=steps).find(|&n| xs(n) >= window.0 - 1e-9).unwrap_or(steps + 1);
+        let last = (0..=steps).rfind(|&n| xs(n) <= window.1 + 1e-9).unwrap_or(0);
+        let window_steps = first..(last + 1).max(first);
+        if window_steps.is_empty() {
+            return Err(invalid("window.end_m", window.1, "the window holds no time step").into());
+        }
+        let filter = butter_lowpass(s.window.filter_order, s.window.filter_cutoff_hz, 1.0 / dt)
+            .map_err(|why| invalid("window.filter_cutoff_hz", s.window.filter_cutoff_hz, &why))?;
+        let coeffs = Coeffs::new(s.run.integrator, dt, s.run.hht_alpha);
+        let k_factor = rail.k.ldlt().ok_or(ModelError::Singular { what: "rail stiffness" })?;
+        let backend = match s.run.solver {
+            Solver::Banded => Backend::Banded(BandedData::new(&rail, coeffs)?),
+            Solver::Modal => {
+                let basis = modal_basis(&rail.k, &rail.m, s.run.modal_cutoff_hz, rail.ndof())?;
+                Backend::Modal(ModalData::new(basis, rail.rayleigh, coeffs))
+            }
+        };
+        let pan = PanStep::new(&Pantograph::new(&s.pantograph), coeffs);
+        let mut u_static = rail.f_gravity.clone();
+        let fh = rail.support_load(&section.support_height);
+        u_static.iter_mut().zip(&fh).for_each(|(a, b)| *a += b);
+        k_factor.solve_in_place(&mut u_static);
+        Ok(Self {
+            kp: s.contact.stiffness_n_per_m,
+            settings: s.clone(),
+            rail,
+            window,
+            x_start,
+            x_end,
+            speed,
+            dt,
+            steps,
+            window_steps,
+            filter,
+            shapes,
+            k_factor,
+            backend,
+            pan,
+            u_static,
+        })
+    }
+
+    /// Number of supports.
+    pub fn supports(&self) -> usize {
+        self.rail.section.supports()
+    }
+
+    /// Number of modes of the modal solver (None for the banded solver).
+    pub fn modes(&self) -> Option<usize> {
+        match &self.backend {
+            Backend::Modal(m) => Some(m.basis.modes),
+            Backend::Banded(_) => None,
+        }
+    }
+
+    /// Time [s] of record `n`.
+    pub fn time(&self, n: usize) -> f64 {
+        self.dt * n as f64
+    }
+
+    /// Contact-point position [m] of record `n`.
+    pub fn position(&self, n: usize) -> f64 {
+        self.x_start + self.speed * self.time(n)
+    }
+
+    /// Checks a vector of support offsets [m]: one per support, finite, zero at both ends.
+    pub fn check_offsets(&self, offsets: &[f64]) -> Result<(), SimError> {
+        let n = self.supports();
+        if offsets.len() != n {
+            return Err(SimError::Invalid {
+                key: "offsets".into(),
+                value: format!("{} values", offsets.len()),
+                why: format!("need one offset per support: {n}"),
+            });
+        }
+        for (i, &d) in offsets.iter().enumerate() {
+            if !d.is_finite() {
+                return Err(SimError::Invalid {
+                    key: format!("offset of support {}", i + 1),
+                    value: d.to_string(),
+                    why: "must be a finite number".into(),
+                });
+            }
+        }
+        for i in [0, n - 1] {
+            if offsets[i] != 0.0 {
+                return Err(SimError::Invalid {
+                    key: format!("offset of support {} (end support)", i + 1),
+                    value: format!("{} mm", offsets[i] * 1e3),
+                    why: "the end supports are fixed: must be 0".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Static equilibrium of the rail alone with support height offsets `offsets` [m].
+    pub fn static_rail(&self, offsets: &[f64]) -> Vec<f64> {
+        let mut f = self.rail.f_gravity.clone();
+        let h: Vec<f64> = self
+            .rail
+            .section
+            .support_height
+            .iter()
+            .zip(offsets)
+            .map(|(a, b)| a + b)
+            .collect();
+        let fh = self.rail.support_load(&h);
+        f.iter_mut().zip(&fh).for_each(|(a, b)| *a += b);
+        self.k_factor.solve_in_place(&mut f);
+        f
+    }
+
+    /// Static deflection of the rail per metre of raise of support `s` [m/m].
+    pub fn support_influence(&self, s: usize) -> Vec<f64> {
+        let mut f = vec![0.0; self.rail.ndof()];
+        let (dof, k) = self.rail.support_unit_load(s);
+        f[dof] = k;
+        self.k_factor.solve_in_place(&mut f);
+        f
+    }
+
+    /// Support reactions k (h − w) [N] of a static rail displacement `u`.
+    pub fn support_reactions(&self, u: &[f64], offsets: &[f64]) -> Vec<f64> {
+        let sec = &self.rail.section;
+        self.rail
+            .mesh
+            .support_node
+            .iter()
+            .enumerate()
+            .map(|(s, &node)| sec.support_stiffness * (sec.support_height[s] + offsets[s] - u[2 * node]))
+            .collect()
+    }
+}

@@ -1,0 +1,153 @@
+//! Study files: one TOML file describes a whole study. Every key has the MODEL.md default, so a
+//! study file writes only what differs. Units are in the key names.
+
+pub mod errors;
+
+use serde::{Deserialize, Serialize};
+
+pub use errors::{Distribution, ErrorSettings, LimitSettings};
+
+use crate::model::{
+    ContactSettings, DampingSettings, FlangeSettings, ModelError, PantographSettings,
+    RailSettings, SectionSettings,
+};
+use crate::sim::{ModelSettings, RunSettings, WindowSettings};
+
+/// A whole study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Study {
+    /// Name of the study; results go to `reports/<name>/` by default. Letters, digits, `-`, `_`.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// `[section]`: layout, supports, flanges, heights.
+    pub section: SectionSettings,
+    /// `[rail]`: cross-section, mesh, gravity.
+    pub rail: RailSettings,
+    /// `[flange]`.
+    pub flange: FlangeSettings,
+    /// `[damping]`: Rayleigh damping of the rail.
+    pub damping: DampingSettings,
+    /// `[pantograph]`.
+    pub pantograph: PantographSettings,
+    /// `[contact]`.
+    pub contact: ContactSettings,
+    /// `[run]`: speed, start, time step, integrator, solver.
+    pub run: RunSettings,
+    /// `[window]`: evaluation window and filter.
+    pub window: WindowSettings,
+    /// `[errors]`: installation errors for the Monte Carlo.
+    pub errors: ErrorSettings,
+    /// `[limits]`: acceptance limits (read by the tolerance search).
+    pub limits: LimitSettings,
+}
+
+impl Default for Study {
+    fn default() -> Self {
+        Self {
+            name: "study".into(),
+            description: String::new(),
+            section: Default::default(),
+            rail: Default::default(),
+            flange: Default::default(),
+            damping: Default::default(),
+            pantograph: Default::default(),
+            contact: Default::default(),
+            run: Default::default(),
+            window: Default::default(),
+            errors: Default::default(),
+            limits: Default::default(),
+        }
+    }
+}
+
+/// Errors of the study layer.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The file is not valid TOML or does not match the schema (unknown key, wrong type).
+    #[error("{0}")]
+    Parse(String),
+    /// A value is out of range.
+    #[error(transparent)]
+    Invalid(#[from] ModelError),
+}
+
+impl Study {
+    /// Parses a study from TOML text (no validation of ranges).
+    pub fn from_toml(text: &str) -> Result<Self, StudyError> {
+        toml::from_str(text).map_err(|e| StudyError::Parse(e.to_string().trim_end().to_string()))
+    }
+
+    /// The fully resolved study as TOML (every default written out).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a study serialises")
+    }
+
+    /// Checks the ranges of every key that does not need the built model.
+    pub fn validate(&self) -> Result<(), StudyError> {
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(ModelError::Invalid {
+                key: "name".into(),
+                value: format!("{:?}", self.name),
+                why: "must be non-empty and use only letters, digits, '-' and '_'".into(),
+            }
+            .into());
+        }
+        self.section.validate()?;
+        self.rail.validate()?;
+        self.flange.validate()?;
+        self.damping.validate()?;
+        self.pantograph.validate()?;
+        self.contact.validate()?;
+        self.run.validate()?;
+        self.errors.validate()?;
+        self.limits.validate()?;
+        Ok(())
+    }
+
+    /// The tables a single simulation depends on.
+    pub fn model(&self) -> ModelSettings {
+        ModelSettings {
+            section: self.section.clone(),
+            rail: self.rail.clone(),
+            flange: self.flange.clone(),
+            damping: self.damping.clone(),
+            pantograph: self.pantograph.clone(),
+            contact: self.contact.clone(),
+            run: self.run.clone(),
+            window: self.window.clone(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_file_is_the_paper_case() {
+        let s = Study::from_toml("").unwrap();
+        assert_eq!(s, Study::default());
+        s.validate().unwrap();
+        let back = Study::from_toml(&s.to_toml()).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn unknown_key_is_named() {
+        let e = Study::from_toml("[run]\nspeed_kmhh = 100\n").unwrap_err().to_string();
+        assert!(e.contains("speed_kmhh"), "{e}");
+    }
+
+    #[test]
+    fn wrong_type_shows_value() {
+        let e = Study::from_toml("[run]\nspeed_kmh = \"fast\"\n").unwrap_err().to_string();
+        assert!(e.contains("fast") && e.contains("line 2"), "{e}");
+    }
+}

@@ -47,8 +47,9 @@ impl From<SimError> for AppError {
 
 /// Reads, parses and validates a study file.
 pub fn load_study(path: &Path) -> Result<Study, AppError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| AppError::BadInput(format!("cannot read study file {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        AppError::BadInput(format!("cannot read study file {}: {e}", path.display()))
+    })?;
     let study = Study::from_toml(&text)
         .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
     study
@@ -60,8 +61,9 @@ pub fn load_study(path: &Path) -> Result<Study, AppError> {
 /// Reads support offsets [mm], one number per line (blank lines and `#` comments skipped),
 /// and returns them in metres.
 pub fn read_offsets_mm(path: &Path) -> Result<Vec<f64>, AppError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| AppError::BadInput(format!("cannot read offsets file {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        AppError::BadInput(format!("cannot read offsets file {}: {e}", path.display()))
+    })?;
     parse_offsets_mm(&text).map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))
 }
 
@@ -77,7 +79,10 @@ pub fn parse_offsets_mm(text: &str) -> Result<Vec<f64>, String> {
             .parse()
             .map_err(|_| format!("line {}: {t:?} is not a number (offset in mm)", i + 1))?;
         if !v.is_finite() {
-            return Err(format!("line {}: offset {t:?} must be a finite number of mm", i + 1));
+            return Err(format!(
+                "line {}: offset {t:?} must be a finite number of mm",
+                i + 1
+            ));
         }
         out.push(v * 1e-3);
     }
@@ -105,7 +110,11 @@ pub struct SimulateReport {
 }
 
 /// Runs one simulation and optionally writes its outputs to `out`.
-pub fn simulate(study: &Study, offsets: Option<Vec<f64>>, out: Option<&Path>) -> Result<SimulateReport, AppError> {
+pub fn simulate(
+    study: &Study,
+    offsets: Option<Vec<f64>>,
+    out: Option<&Path>,
+) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
     let offsets = offsets.unwrap_or_else(|| vec![0.0; sim.supports()]);
@@ -130,7 +139,17 @@ pub fn simulate(study: &Study, offsets: Option<Vec<f64>>, out: Option<&Path>) ->
         window_m: sim.window,
     };
     if let Some(dir) = out {
-        write_simulation(dir, study, &sim, &offsets, &trace.force, &filtered, &trace.head, &trace.rail, &report)?;
+        write_simulation(
+            dir,
+            study,
+            &sim,
+            &offsets,
+            &trace.force,
+            &filtered,
+            &trace.head,
+            &trace.rail,
+            &report,
+        )?;
     }
     Ok(report)
 }
@@ -166,16 +185,33 @@ fn write_simulation(
     let p = dir.join("contact_force.csv");
     write_atomic(&p, csv.as_bytes()).map_err(io_fail(&p))?;
     let x: Vec<f64> = (0..force.len()).map(|n| sim.position(n)).collect();
-    let svg = plots::contact_force_svg(&x, force, filtered, sim.window, &format!("{}: contact force", study.name))
-        .map_err(AppError::Failed)?;
+    let svg = plots::contact_force_svg(
+        &x,
+        force,
+        filtered,
+        sim.window,
+        &format!("{}: contact force", study.name),
+    )
+    .map_err(AppError::Failed)?;
     let p = dir.join("contact_force.svg");
     write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))?;
     let u = sim.static_rail(offsets);
     let w_mm: Vec<f64> = sim.rail.node_w(&u).iter().map(|w| w * 1e3).collect();
     let sec = &sim.rail.section;
-    let h_mm: Vec<f64> = sec.support_height.iter().zip(offsets).map(|(a, b)| (a + b) * 1e3).collect();
-    let svg = plots::static_profile_svg(&sim.rail.mesh.node_x, &w_mm, &sec.support_x, &h_mm, &format!("{}: static equilibrium of the rail", study.name))
-        .map_err(AppError::Failed)?;
+    let h_mm: Vec<f64> = sec
+        .support_height
+        .iter()
+        .zip(offsets)
+        .map(|(a, b)| (a + b) * 1e3)
+        .collect();
+    let svg = plots::static_profile_svg(
+        &sim.rail.mesh.node_x,
+        &w_mm,
+        &sec.support_x,
+        &h_mm,
+        &format!("{}: static equilibrium of the rail", study.name),
+    )
+    .map_err(AppError::Failed)?;
     let p = dir.join("static_profile.svg");
     write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))?;
     let p = dir.join("indicators.json");
@@ -192,8 +228,14 @@ pub fn default_out(study: &Study) -> PathBuf {
 /// Human-readable table of indicators.
 pub fn indicator_table(r: &SimulateReport) -> String {
     let i = &r.indicators;
-    let mut s = format!("window {:.1}–{:.1} m, {} steps\n", r.window_m.0, r.window_m.1, r.steps);
-    s.push_str(&format!("{:<28}{:>12}{:>12}\n", "contact force", "raw", "filtered"));
+    let mut s = format!(
+        "window {:.1}–{:.1} m, {} steps\n",
+        r.window_m.0, r.window_m.1, r.steps
+    );
+    s.push_str(&format!(
+        "{:<28}{:>12}{:>12}\n",
+        "contact force", "raw", "filtered"
+    ));
     for (name, a, b) in [
         ("max [N]", i.max, i.filtered_max),
         ("min [N]", i.min, i.filtered_min),
@@ -202,15 +244,29 @@ pub fn indicator_table(r: &SimulateReport) -> String {
     ] {
         s.push_str(&format!("{name:<28}{a:>12.3}{b:>12.3}\n"));
     }
-    s.push_str(&format!("{:<28}{:>12.3}\n", "statistical max (m+3s) [N]", i.stat_max));
-    s.push_str(&format!("{:<28}{:>12.3}\n", "statistical min (m-3s) [N]", i.stat_min));
-    s.push_str(&format!("{:<28}{:>12}\n", "contact loss in window", if i.contact_loss { "yes" } else { "no" }));
-    s.push_str(&format!("{:<28}{:>12.4}\n", "time without contact [-]", i.loss_time_fraction));
+    s.push_str(&format!(
+        "{:<28}{:>12.3}\n",
+        "statistical max (m+3s) [N]", i.stat_max
+    ));
+    s.push_str(&format!(
+        "{:<28}{:>12.3}\n",
+        "statistical min (m-3s) [N]", i.stat_min
+    ));
+    s.push_str(&format!(
+        "{:<28}{:>12}\n",
+        "contact loss in window",
+        if i.contact_loss { "yes" } else { "no" }
+    ));
+    s.push_str(&format!(
+        "{:<28}{:>12.4}\n",
+        "time without contact [-]", i.loss_time_fraction
+    ));
     s.push_str(&format!(
         "computed in {:.3} s (model {:.3} s{}, time loop {:.3} s)\n",
         r.elapsed_s,
         r.build_s,
-        r.modes.map_or(String::new(), |m| format!(", {m} rail modes")),
+        r.modes
+            .map_or(String::new(), |m| format!(", {m} rail modes")),
         r.run_s
     ));
     s

@@ -9,4 +9,5 @@ pub mod cli;
 pub mod model;
 pub mod report;
 pub mod sim;
+pub mod stats;
 pub mod study;

@@ -12,7 +12,10 @@ fn run(cli: Cli) -> Result<(), AppError> {
             json,
         } => {
             let s = app::load_study(&study)?;
-            let offsets = offsets_mm.as_deref().map(app::read_offsets_mm).transpose()?;
+            let offsets = offsets_mm
+                .as_deref()
+                .map(app::read_offsets_mm)
+                .transpose()?;
             let r = app::simulate(&s, offsets, out.as_deref())?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));

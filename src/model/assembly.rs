@@ -1,10 +1,10 @@
 //! Assembly of the rail model: banded K (beam + support springs), M (beam + flanges), gravity.
 
+use super::ModelError;
 use super::band::SymBand;
 use super::beam::{self, BeamProps};
 use super::section::{Mesh, Section};
 use super::settings::{DampingSettings, FlangeSettings, RailSettings};
-use super::ModelError;
 
 /// Half-bandwidth of the rail matrices (two nodes × two DOFs per element).
 pub const KD: usize = 3;
@@ -118,7 +118,10 @@ impl RailModel {
 
     /// Unit load of support `s` raised by 1 m: the derivative of the static load w.r.t. its offset.
     pub fn support_unit_load(&self, s: usize) -> (usize, f64) {
-        (2 * self.mesh.support_node[s], self.section.support_stiffness)
+        (
+            2 * self.mesh.support_node[s],
+            self.section.support_stiffness,
+        )
     }
 
     /// Contact shape at position `x` [m], searching from element `hint`.

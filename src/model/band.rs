@@ -421,7 +421,11 @@ mod tests {
             eye.add(i, i, 1.0);
         }
         for sigma in [0.0, 5.0, 9.0, 11.0, 14.0] {
-            let direct = t.combine(1.0, &eye, -sigma).ldlt().unwrap().negative_pivots();
+            let direct = t
+                .combine(1.0, &eye, -sigma)
+                .ldlt()
+                .unwrap()
+                .negative_pivots();
             assert_eq!(t.inertia_shifted(&eye, sigma), Some(direct), "σ = {sigma}");
         }
         let d = dense(&test_matrix(5));

@@ -12,7 +12,9 @@ pub mod settings;
 pub use assembly::{ContactShape, RailModel};
 pub use pantograph::Pantograph;
 pub use section::{Mesh, Section, SectionSettings};
-pub use settings::{ContactSettings, DampingSettings, FlangeSettings, PantographSettings, RailSettings};
+pub use settings::{
+    ContactSettings, DampingSettings, FlangeSettings, PantographSettings, RailSettings,
+};
 
 /// Errors of the model layer: bad input, named by its study-file key.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,7 +30,9 @@ pub enum ModelError {
         why: String,
     },
     /// A matrix that must be positive definite is not (e.g. a floating rail).
-    #[error("the {what} matrix is singular or not positive definite: check supports and stiffnesses")]
+    #[error(
+        "the {what} matrix is singular or not positive definite: check supports and stiffnesses"
+    )]
     Singular {
         /// Which matrix.
         what: &'static str,

@@ -3,8 +3,8 @@
 //! iteration, plus the banded part of the residual flexibility K⁻¹ − Φ Ω⁻² Φᵀ that restores the
 //! quasi-static contribution of the discarded modes at the contact point.
 
-use super::band::SymBand;
 use super::ModelError;
+use super::band::SymBand;
 
 /// Mass-normalised eigenpairs of the rail below a cut-off.
 #[derive(Debug, Clone)]
@@ -32,7 +32,9 @@ fn count_below(k: &SymBand, m: &SymBand, sigma: f64) -> Result<usize, ModelError
             return Ok(c);
         }
     }
-    Err(ModelError::Singular { what: "shifted rail" })
+    Err(ModelError::Singular {
+        what: "shifted rail",
+    })
 }
 
 /// Eigenpairs of (K, M) with ω < 2π `cutoff_hz`, at most `max_modes`.
@@ -44,9 +46,13 @@ pub fn modal_basis(
 ) -> Result<ModalBasis, ModelError> {
     let n = k.n();
     let lam_c = (2.0 * std::f64::consts::PI * cutoff_hz).powi(2);
-    let kf = k.ldlt().ok_or(ModelError::Singular { what: "rail stiffness" })?;
+    let kf = k.ldlt().ok_or(ModelError::Singular {
+        what: "rail stiffness",
+    })?;
     if kf.negative_pivots() > 0 {
-        return Err(ModelError::Singular { what: "rail stiffness" });
+        return Err(ModelError::Singular {
+            what: "rail stiffness",
+        });
     }
     let total = count_below(k, m, lam_c)?.min(max_modes);
     // Bisection of every eigenvalue index below the cut-off.
@@ -75,7 +81,9 @@ pub fn modal_basis(
         let f = [0.0, 1e-10, -1e-10]
             .iter()
             .find_map(|e| shifted(k, m, lam * (1.0 + e)).ldlt())
-            .ok_or(ModelError::Singular { what: "shifted rail" })?;
+            .ok_or(ModelError::Singular {
+                what: "shifted rail",
+            })?;
         let mut x: Vec<f64> = (0..n)
             .map(|i| ((i as f64 + 1.0) * (0.618_033_988_7 + j as f64 * 0.1234)).sin() + 0.1)
             .collect();
@@ -107,7 +115,10 @@ pub fn modal_basis(
     let mut residual = kf.selected_inverse();
     for i in 0..n {
         for d in 0..=k.kd().min(i) {
-            let (ri, rj) = (&phi[i * total..(i + 1) * total], &phi[(i - d) * total..(i - d + 1) * total]);
+            let (ri, rj) = (
+                &phi[i * total..(i + 1) * total],
+                &phi[(i - d) * total..(i - d + 1) * total],
+            );
             let s: f64 = (0..total).map(|j| ri[j] * rj[j] / omega2[j]).sum();
             residual.add(i, i - d, -s);
         }
@@ -141,7 +152,11 @@ mod tests {
         let cutoff = 1.0 / (2.0 * std::f64::consts::PI); // ω < 1
         let b = modal_basis(&k, &m, cutoff, 100).unwrap();
         let expect: Vec<f64> = (1..=n)
-            .map(|kk| 4.0 * (kk as f64 * std::f64::consts::PI / (2.0 * (n as f64 + 1.0))).sin().powi(2))
+            .map(|kk| {
+                4.0 * (kk as f64 * std::f64::consts::PI / (2.0 * (n as f64 + 1.0)))
+                    .sin()
+                    .powi(2)
+            })
             .filter(|&w| w < 1.0)
             .collect();
         assert_eq!(b.modes, expect.len());

@@ -51,7 +51,6 @@ impl Default for SectionSettings {
     }
 }
 
-
 impl SectionSettings {
     /// Span lengths [m] implied by the settings.
     pub fn span_lengths(&self) -> Result<Vec<f64>, ModelError> {
@@ -89,7 +88,11 @@ impl SectionSettings {
             positive(&format!("section.spans_m[{i}]"), s)?;
         }
         if !(self.flange_offset_m.is_finite() && self.flange_offset_m >= 0.0) {
-            return Err(bad("section.flange_offset_m", self.flange_offset_m, "must be ≥ 0"));
+            return Err(bad(
+                "section.flange_offset_m",
+                self.flange_offset_m,
+                "must be ≥ 0",
+            ));
         }
         positive("section.flange_min_span_m", self.flange_min_span_m)?;
         if self.flange_offset_m >= self.flange_min_span_m {
@@ -99,7 +102,10 @@ impl SectionSettings {
                 "must be shorter than section.flange_min_span_m",
             ));
         }
-        positive("section.support_stiffness_n_per_m", self.support_stiffness_n_per_m)?;
+        positive(
+            "section.support_stiffness_n_per_m",
+            self.support_stiffness_n_per_m,
+        )?;
         for (key, v) in [
             ("section.nominal_height_mm", self.nominal_height_mm),
             ("section.end_height_offset_mm", self.end_height_offset_mm),

@@ -50,12 +50,20 @@ impl RailSettings {
         check_positive("rail.youngs_modulus_pa", self.youngs_modulus_pa)?;
         check_positive("rail.second_moment_m4", self.second_moment_m4)?;
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
-            return Err(invalid("rail.poisson_ratio", self.poisson_ratio, "must be in (-1, 0.5)"));
+            return Err(invalid(
+                "rail.poisson_ratio",
+                self.poisson_ratio,
+                "must be in (-1, 0.5)",
+            ));
         }
         check_positive("rail.shear_factor", self.shear_factor)?;
         check_positive("rail.element_length_m", self.element_length_m)?;
         if self.element_length_m > 10.0 {
-            return Err(invalid("rail.element_length_m", self.element_length_m, "must be ≤ 10 m"));
+            return Err(invalid(
+                "rail.element_length_m",
+                self.element_length_m,
+                "must be ≤ 10 m",
+            ));
         }
         check_non_negative("rail.gravity_m_s2", self.gravity_m_s2)
     }

@@ -2,7 +2,6 @@
 
 use plotters::prelude::*;
 
-
 fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
@@ -21,7 +20,13 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Contact force along x: raw and filtered, with the window marked. Returns the SVG text.
-pub fn contact_force_svg(x: &[f64], raw: &[f64], filtered: &[f64], window: (f64, f64), title: &str) -> Result<String, String> {
+pub fn contact_force_svg(
+    x: &[f64],
+    raw: &[f64],
+    filtered: &[f64],
+    window: (f64, f64),
+    title: &str,
+) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1200, 500)).into_drawing_area();
@@ -50,9 +55,17 @@ pub fn contact_force_svg(x: &[f64], raw: &[f64], filtered: &[f64], window: (f64,
             )))
             .map_err(err)?
             .label(format!("window {:.0}–{:.0} m", window.0, window.1))
-            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], RGBColor(230, 240, 255).filled()));
+            .legend(|(x, y)| {
+                Rectangle::new(
+                    [(x, y - 5), (x + 20, y + 5)],
+                    RGBColor(230, 240, 255).filled(),
+                )
+            });
         chart
-            .draw_series(LineSeries::new(x.iter().copied().zip(raw.iter().copied()), RGBColor(120, 120, 120)))
+            .draw_series(LineSeries::new(
+                x.iter().copied().zip(raw.iter().copied()),
+                RGBColor(120, 120, 120),
+            ))
             .map_err(err)?
             .label("raw")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(120, 120, 120)));
@@ -77,7 +90,13 @@ pub fn contact_force_svg(x: &[f64], raw: &[f64], filtered: &[f64], window: (f64,
 }
 
 /// Static equilibrium profile of the rail [mm] with the installed support heights.
-pub fn static_profile_svg(node_x: &[f64], w_mm: &[f64], support_x: &[f64], support_mm: &[f64], title: &str) -> Result<String, String> {
+pub fn static_profile_svg(
+    node_x: &[f64],
+    w_mm: &[f64],
+    support_x: &[f64],
+    support_mm: &[f64],
+    title: &str,
+) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1200, 500)).into_drawing_area();
@@ -100,7 +119,10 @@ pub fn static_profile_svg(node_x: &[f64], w_mm: &[f64], support_x: &[f64], suppo
             .draw()
             .map_err(err)?;
         chart
-            .draw_series(LineSeries::new(node_x.iter().copied().zip(w_mm.iter().copied()), BLUE.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                node_x.iter().copied().zip(w_mm.iter().copied()),
+                BLUE.stroke_width(2),
+            ))
             .map_err(err)?
             .label("rail, static equilibrium")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));

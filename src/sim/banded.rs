@@ -30,7 +30,9 @@ impl BandedData {
         Ok(Self {
             m: rail.m.clone(),
             k: rail.k.clone(),
-            k_factor: rail.k.ldlt().ok_or(ModelError::Singular { what: "rail stiffness" })?,
+            k_factor: rail.k.ldlt().ok_or(ModelError::Singular {
+                what: "rail stiffness",
+            })?,
             a_factor: a.ldlt().ok_or(ModelError::Singular { what: "effective" })?,
             rayleigh: rail.rayleigh,
             c,

@@ -12,6 +12,7 @@ mod pantograph;
 pub mod run;
 pub mod settings;
 pub mod system;
+pub mod verify;
 
 pub use indicators::Indicators;
 pub use run::{ContactLaw, Snapshot, Trace};

@@ -4,8 +4,8 @@
 
 use super::lanes::RailLanes;
 use super::newmark::Coeffs;
-use crate::model::modal::ModalBasis;
 use crate::model::ContactShape;
+use crate::model::modal::ModalBasis;
 
 /// Shared, immutable data of the modal solver (one per study).
 #[derive(Debug, Clone)]
@@ -167,7 +167,11 @@ impl RailLanes for ModalLanes<'_> {
                 let pp = alpha * self.phi_prev[j];
                 comp += pj * pj * ia;
                 let span = j * r..(j + 1) * r;
-                let (q, v, a) = (&self.q[span.clone()], &self.v[span.clone()], &self.a[span.clone()]);
+                let (q, v, a) = (
+                    &self.q[span.clone()],
+                    &self.v[span.clone()],
+                    &self.a[span.clone()],
+                );
                 let y = &mut self.y[span];
                 for l in 0..r {
                     let yy = (hu * q[l] + hv * v[l] + ha * a[l] - pp * f_prev[l]) * ia;

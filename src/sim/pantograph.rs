@@ -82,8 +82,9 @@ impl<'a> PanLanes<'a> {
         let i = 3 * l;
         let (z, v, a) = (&self.z[i..i + 3], &self.v[i..i + 3], &self.a[i..i + 3]);
         let t1: [f64; 3] = std::array::from_fn(|k| c.a0 * z[k] + c.a2 * v[k] + c.a3 * a[k]);
-        let t2: [f64; 3] =
-            std::array::from_fn(|k| op * (c.a1 * z[k] + c.a4 * v[k] + c.a5 * a[k]) + c.alpha * v[k]);
+        let t2: [f64; 3] = std::array::from_fn(|k| {
+            op * (c.a1 * z[k] + c.a4 * v[k] + c.a5 * a[k]) + c.alpha * v[k]
+        });
         let mt1 = mul3(&p.m, &t1);
         let ct2 = mul3(&p.c, &t2);
         let kz = mul3(&p.k, &[z[0], z[1], z[2]]);

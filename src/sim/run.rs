@@ -69,7 +69,12 @@ pub struct Trace {
 impl Trace {
     /// Contact force of `lane` over records `first..`.
     pub fn force_of(&self, lane: usize) -> Vec<f64> {
-        self.force.iter().skip(lane).step_by(self.lanes).copied().collect()
+        self.force
+            .iter()
+            .skip(lane)
+            .step_by(self.lanes)
+            .copied()
+            .collect()
     }
 }
 
@@ -118,7 +123,9 @@ impl Simulator {
         let mut fnew = vec![0.0; r];
         let ws = |n: usize, l: usize| -> f64 {
             let cs = &self.shapes[n];
-            (0..4).map(|k| cs.n[k] * inp.profile[(cs.dof + k) * r + l]).sum()
+            (0..4)
+                .map(|k| cs.n[k] * inp.profile[(cs.dof + k) * r + l])
+                .sum()
         };
         let law = |g0: f64, c: f64| -> f64 {
             match inp.law {
@@ -202,7 +209,7 @@ impl Simulator {
                 data,
             }
         };
-        if inp.snapshot_every > 0 && first % inp.snapshot_every == 0 {
+        if inp.snapshot_every > 0 && first.is_multiple_of(inp.snapshot_every) {
             snaps.push(take(first, &rail, &pan, &f_prev, &u_prev));
         }
         for n in first..last {
@@ -225,7 +232,7 @@ impl Simulator {
             }
             rail.correct(cs, &fnew);
             std::mem::swap(&mut f_prev, &mut fnew);
-            if inp.snapshot_every > 0 && (n + 1) % inp.snapshot_every == 0 {
+            if inp.snapshot_every > 0 && (n + 1).is_multiple_of(inp.snapshot_every) {
                 snaps.push(take(n + 1, &rail, &pan, &f_prev, &u_prev));
             }
         }

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{check_positive, invalid, ModelError};
+use crate::model::{ModelError, check_positive, invalid};
 
 /// How the pantograph is brought into contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -96,7 +96,11 @@ impl RunSettings {
     pub fn validate(&self) -> Result<(), ModelError> {
         check_positive("run.speed_kmh", self.speed_kmh)?;
         if self.speed_kmh > 600.0 {
-            return Err(invalid("run.speed_kmh", self.speed_kmh, "must be ≤ 600 km/h"));
+            return Err(invalid(
+                "run.speed_kmh",
+                self.speed_kmh,
+                "must be ≤ 600 km/h",
+            ));
         }
         check_positive("run.ramp_s", self.ramp_s)?;
         check_positive("run.dt_ms", self.dt_ms)?;
@@ -104,7 +108,11 @@ impl RunSettings {
             return Err(invalid("run.dt_ms", self.dt_ms, "must be ≤ 10 ms"));
         }
         if !(-1.0 / 3.0..=0.0).contains(&self.hht_alpha) {
-            return Err(invalid("run.hht_alpha", self.hht_alpha, "must be in [-1/3, 0]"));
+            return Err(invalid(
+                "run.hht_alpha",
+                self.hht_alpha,
+                "must be in [-1/3, 0]",
+            ));
         }
         check_positive("run.modal_cutoff_hz", self.modal_cutoff_hz)?;
         if let Some(x) = self.x_start_m
@@ -175,14 +183,34 @@ impl WindowSettings {
                 let first = (spans - self.spans) / 2;
                 (support_x[first], support_x[first + self.spans])
             }
-            (Some(_), None) => return Err(invalid("window.end_m", "missing", "give both start_m and end_m")),
-            (None, Some(_)) => return Err(invalid("window.start_m", "missing", "give both start_m and end_m")),
+            (Some(_), None) => {
+                return Err(invalid(
+                    "window.end_m",
+                    "missing",
+                    "give both start_m and end_m",
+                ));
+            }
+            (None, Some(_)) => {
+                return Err(invalid(
+                    "window.start_m",
+                    "missing",
+                    "give both start_m and end_m",
+                ));
+            }
         };
         if !(a.is_finite() && a >= 0.0 && a < len) {
-            return Err(invalid("window.start_m", a, &format!("must lie in [0, {len}) m")));
+            return Err(invalid(
+                "window.start_m",
+                a,
+                &format!("must lie in [0, {len}) m"),
+            ));
         }
         if !(b.is_finite() && b > a && b <= len) {
-            return Err(invalid("window.end_m", b, &format!("must lie in ({a}, {len}] m")));
+            return Err(invalid(
+                "window.end_m",
+                b,
+                &format!("must lie in ({a}, {len}] m"),
+            ));
         }
         Ok((a, b))
     }
@@ -198,7 +226,11 @@ impl WindowSettings {
             ));
         }
         if !(1..=8).contains(&self.filter_order) {
-            return Err(invalid("window.filter_order", self.filter_order, "must be 1..=8"));
+            return Err(invalid(
+                "window.filter_order",
+                self.filter_order,
+                "must be 1..=8",
+            ));
         }
         Ok(())
     }

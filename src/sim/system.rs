@@ -4,13 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::SimError;
 use super::banded::BandedData;
 use super::filter::{Iir, butter_lowpass};
 use super::modal::ModalData;
 use super::newmark::Coeffs;
 use super::pantograph::PanStep;
 use super::settings::{RunSettings, Solver, StopAt, WindowSettings};
-use super::SimError;
 use crate::model::band::BandLdlt;
 use crate::model::modal::modal_basis;
 use crate::model::{
@@ -98,7 +98,12 @@ impl Simulator {
             None => section.support_x[s.section.end_spans_m.len().min(section.supports() - 1)],
         };
         if !(0.0..len).contains(&x_start) {
-            return Err(invalid("run.x_start_m", x_start, &format!("must lie in [0, {len}) m")).into());
+            return Err(invalid(
+                "run.x_start_m",
+                x_start,
+                &format!("must lie in [0, {len}) m"),
+            )
+            .into());
         }
         if x_start > window.0 {
             return Err(invalid(
@@ -122,8 +127,12 @@ impl Simulator {
             shapes.push(cs);
         }
         let xs = |n: usize| x_start + speed * dt * n as f64;
-        let first = (0..=steps).find(|&n| xs(n) >= window.0 - 1e-9).unwrap_or(steps + 1);
-        let last = (0..=steps).rfind(|&n| xs(n) <= window.1 + 1e-9).unwrap_or(0);
+        let first = (0..=steps)
+            .find(|&n| xs(n) >= window.0 - 1e-9)
+            .unwrap_or(steps + 1);
+        let last = (0..=steps)
+            .rfind(|&n| xs(n) <= window.1 + 1e-9)
+            .unwrap_or(0);
         let window_steps = first..(last + 1).max(first);
         if window_steps.is_empty() {
             return Err(invalid("window.end_m", window.1, "the window holds no time step").into());
@@ -131,7 +140,9 @@ impl Simulator {
         let filter = butter_lowpass(s.window.filter_order, s.window.filter_cutoff_hz, 1.0 / dt)
             .map_err(|why| invalid("window.filter_cutoff_hz", s.window.filter_cutoff_hz, &why))?;
         let coeffs = Coeffs::new(s.run.integrator, dt, s.run.hht_alpha);
-        let k_factor = rail.k.ldlt().ok_or(ModelError::Singular { what: "rail stiffness" })?;
+        let k_factor = rail.k.ldlt().ok_or(ModelError::Singular {
+            what: "rail stiffness",
+        })?;
         let backend = match s.run.solver {
             Solver::Banded => Backend::Banded(BandedData::new(&rail, coeffs)?),
             Solver::Modal => {
@@ -252,7 +263,9 @@ impl Simulator {
             .support_node
             .iter()
             .enumerate()
-            .map(|(s, &node)| sec.support_stiffness * (sec.support_height[s] + offsets[s] - u[2 * node]))
+            .map(|(s, &node)| {
+                sec.support_stiffness * (sec.support_height[s] + offsets[s] - u[2 * node])
+            })
             .collect()
     }
 }

@@ -54,7 +54,11 @@ impl ErrorSettings {
         for (i, &s) in self.sigma_mm.iter().enumerate() {
             check_non_negative(&format!("errors.sigma_mm[{i}]"), s)?;
             if s > 1000.0 {
-                return Err(invalid(&format!("errors.sigma_mm[{i}]"), s, "must be ≤ 1000 mm"));
+                return Err(invalid(
+                    &format!("errors.sigma_mm[{i}]"),
+                    s,
+                    "must be ≤ 1000 mm",
+                ));
             }
         }
         if self.samples == 0 {
@@ -88,7 +92,11 @@ impl LimitSettings {
     pub fn validate(&self) -> Result<(), ModelError> {
         check_positive("limits.std_max_n", self.std_max_n)?;
         if !(0.0..=1.0).contains(&self.p_loss_max) {
-            return Err(invalid("limits.p_loss_max", self.p_loss_max, "must be in [0, 1]"));
+            return Err(invalid(
+                "limits.p_loss_max",
+                self.p_loss_max,
+                "must be in [0, 1]",
+            ));
         }
         Ok(())
     }

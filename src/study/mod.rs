@@ -8,8 +8,8 @@ use serde::{Deserialize, Serialize};
 pub use errors::{Distribution, ErrorSettings, LimitSettings};
 
 use crate::model::{
-    ContactSettings, DampingSettings, FlangeSettings, ModelError, PantographSettings,
-    RailSettings, SectionSettings,
+    ContactSettings, DampingSettings, FlangeSettings, ModelError, PantographSettings, RailSettings,
+    SectionSettings,
 };
 use crate::sim::{ModelSettings, RunSettings, WindowSettings};
 
@@ -141,13 +141,17 @@ mod tests {
 
     #[test]
     fn unknown_key_is_named() {
-        let e = Study::from_toml("[run]\nspeed_kmhh = 100\n").unwrap_err().to_string();
+        let e = Study::from_toml("[run]\nspeed_kmhh = 100\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("speed_kmhh"), "{e}");
     }
 
     #[test]
     fn wrong_type_shows_value() {
-        let e = Study::from_toml("[run]\nspeed_kmh = \"fast\"\n").unwrap_err().to_string();
+        let e = Study::from_toml("[run]\nspeed_kmh = \"fast\"\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("fast") && e.contains("line 2"), "{e}");
     }
 }

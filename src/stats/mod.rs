@@ -1,0 +1,5 @@
+//! Statistics: seeded sampling of installation errors, and summaries of Monte Carlo samples.
+//! Pure: no files, no terminal.
+
+pub mod sampling;
+pub mod summary;

@@ -1,0 +1,144 @@
+//! Source: the bad-input list.
+//! Setup: the `ocrtol` binary run on study and offsets files with one error each.
+//! Goal: exit code 2, one clear message on stderr that names the key (or line) and the value,
+//! and no output folder left behind.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ocrtol-test-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn bad_study(tag: &str, toml: &str, must: &[&str]) {
+    let d = tmpdir(tag);
+    let study = d.join("study.toml");
+    std::fs::write(&study, toml).unwrap();
+    let out = d.join("out");
+    let (code, stdout, stderr) = run(&[
+        "simulate",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{tag}: exit code {code}, stderr {stderr}");
+    assert!(stdout.is_empty(), "{tag}: stdout {stdout}");
+    for m in must {
+        assert!(stderr.contains(m), "{tag}: {m:?} not in {stderr:?}");
+    }
+    assert!(!out.exists(), "{tag}: output folder left behind");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn negative_span() {
+    bad_study(
+        "span",
+        "[section]\nspans_m = [8.0, -1.0, 8.0]\n",
+        &["section.spans_m[1]", "-1"],
+    );
+}
+
+#[test]
+fn zero_support_stiffness() {
+    bad_study(
+        "stiff",
+        "[section]\nsupport_stiffness_n_per_m = 0\n",
+        &["section.support_stiffness_n_per_m", "= 0"],
+    );
+}
+
+#[test]
+fn window_outside_section() {
+    bad_study(
+        "window",
+        "[window]\nstart_m = 100.0\nend_m = 400.0\n",
+        &["window.end_m", "400"],
+    );
+}
+
+#[test]
+fn non_positive_time_step() {
+    bad_study("dt", "[run]\ndt_ms = -0.5\n", &["run.dt_ms", "-0.5"]);
+    bad_study("dt0", "[run]\ndt_ms = 0.0\n", &["run.dt_ms", "0"]);
+}
+
+#[test]
+fn unknown_key() {
+    bad_study("key", "[run]\nspeed_kph = 130\n", &["speed_kph"]);
+}
+
+#[test]
+fn non_numeric_value() {
+    bad_study(
+        "type",
+        "[pantograph]\nuplift_n = \"strong\"\n",
+        &["uplift_n", "strong"],
+    );
+}
+
+#[test]
+fn nan_in_study() {
+    bad_study("nan", "[run]\nspeed_kmh = nan\n", &["run.speed_kmh", "NaN"]);
+}
+
+fn bad_offsets(tag: &str, lines: &str, must: &[&str]) {
+    let d = tmpdir(tag);
+    let off = d.join("offsets.txt");
+    std::fs::write(&off, lines).unwrap();
+    let out = d.join("out");
+    let study = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/support-height-errors.toml"
+    );
+    let (code, _, stderr) = run(&[
+        "simulate",
+        study,
+        "--offsets-mm",
+        off.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{tag}: {stderr}");
+    for m in must {
+        assert!(stderr.contains(m), "{tag}: {m:?} not in {stderr:?}");
+    }
+    assert!(!out.exists(), "{tag}: output folder left behind");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn offsets_with_wrong_line_count() {
+    bad_offsets("count", "0\n1\n2\n0\n", &["4 values", "50"]);
+}
+
+#[test]
+fn offsets_with_nan_or_text() {
+    let mut lines = vec!["0"; 50];
+    lines[7] = "NaN";
+    bad_offsets("nan", &lines.join("\n"), &["line 8", "NaN"]);
+    lines[7] = "1.5mm";
+    bad_offsets("text", &lines.join("\n"), &["line 8", "1.5mm"]);
+}
+
+#[test]
+fn offsets_on_end_support() {
+    let mut lines = vec!["0"; 50];
+    lines[49] = "2.0";
+    bad_offsets("end", &lines.join("\n"), &["support 50", "2 mm"]);
+}

@@ -11,3 +11,4 @@ pub mod report;
 pub mod sim;
 pub mod stats;
 pub mod study;
+pub mod surrogate;

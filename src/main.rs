@@ -1,7 +1,9 @@
 use clap::Parser;
 
+use ocrtol::app::montecarlo::{McOptions, montecarlo, summary_table};
 use ocrtol::app::{self, AppError};
-use ocrtol::cli::{Cli, Command};
+use ocrtol::cli::{Cli, Command, Method};
+use ocrtol::surrogate;
 
 fn run(cli: Cli) -> Result<(), AppError> {
     match cli.command {
@@ -27,7 +29,49 @@ fn run(cli: Cli) -> Result<(), AppError> {
             }
             Ok(())
         }
-        Command::Montecarlo { .. } => Err(AppError::Failed("montecarlo: not built yet".into())),
+        Command::Montecarlo {
+            study,
+            samples,
+            sigma_mm,
+            method,
+            out,
+            json,
+            threads,
+        } => {
+            if let Some(t) = threads {
+                if t == 0 {
+                    return Err(AppError::BadInput(
+                        "--threads = 0: must be at least 1".into(),
+                    ));
+                }
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build_global()
+                    .map_err(|e| AppError::Failed(e.to_string()))?;
+            }
+            let s = app::load_study(&study)?;
+            let opts = McOptions {
+                samples,
+                sigma_mm,
+                method: match method {
+                    Method::Surrogate => surrogate::Method::Surrogate,
+                    Method::Direct => surrogate::Method::Direct,
+                },
+                out,
+                progress: !json,
+            };
+            let (summary, dir) = montecarlo(&s, &opts)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&summary).expect("summary serialises")
+                );
+            } else {
+                print!("{}", summary_table(&summary));
+                println!("wrote {}", dir.display());
+            }
+            Ok(())
+        }
     }
 }
 

@@ -1,6 +1,8 @@
 //! Orchestration: the only module that touches both files and physics. Reads study and offset
 //! files, runs the pure layers, writes results.
 
+pub mod montecarlo;
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -1,0 +1,246 @@
+//! `ocrtol montecarlo`: every σ of the study with N samples each, results in a folder.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+
+use super::AppError;
+use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::sim::{Indicators, Simulator, indicators};
+use crate::study::Study;
+use crate::surrogate::montecarlo::{CaseSummary, summarize};
+use crate::surrogate::{AffineSurrogate, CaseResult, Method, run_case};
+
+/// Options of the command line that override the study.
+#[derive(Debug, Clone)]
+pub struct McOptions {
+    /// Samples per σ.
+    pub samples: Option<usize>,
+    /// σ values [mm].
+    pub sigma_mm: Option<Vec<f64>>,
+    /// Surrogate or direct.
+    pub method: Method,
+    /// Output folder.
+    pub out: Option<PathBuf>,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+}
+
+/// summary.json (and the `--json` output).
+#[derive(Debug, Clone, Serialize)]
+pub struct McSummary {
+    /// Study name.
+    pub study: String,
+    /// ocrtol version that produced it.
+    pub tool_version: String,
+    /// Master seed.
+    pub seed: u64,
+    /// Method.
+    pub method: Method,
+    /// Whether every case finished (false in a file written while the run was going).
+    pub complete: bool,
+    /// Indicators of the nominal section (σ = 0).
+    pub nominal: Indicators,
+    /// Surrogate build: lanes and wall time [s].
+    pub surrogate: SurrogateInfo,
+    /// One entry per σ.
+    pub cases: Vec<CaseSummary>,
+    /// Wall time of the whole run [s].
+    pub elapsed_s: f64,
+}
+
+/// Facts about the surrogate.
+#[derive(Debug, Clone, Serialize)]
+pub struct SurrogateInfo {
+    /// Supports with offsets (sensitivity lanes).
+    pub free_supports: usize,
+    /// Wall time of the nominal + sensitivity run [s].
+    pub build_s: f64,
+    /// Rail modes of the modal solver.
+    pub modes: Option<usize>,
+}
+
+fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
+    let mut s = study.clone();
+    if let Some(n) = o.samples {
+        if n == 0 {
+            return Err(AppError::BadInput(
+                "--samples = 0: must be at least 1".into(),
+            ));
+        }
+        s.errors.samples = n;
+    }
+    if let Some(list) = &o.sigma_mm {
+        for &v in list {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(AppError::BadInput(format!(
+                    "--sigma-mm = {v}: every σ must be a finite number ≥ 0 mm"
+                )));
+            }
+        }
+        if list.is_empty() {
+            return Err(AppError::BadInput("--sigma-mm: give at least one σ".into()));
+        }
+        s.errors.sigma_mm = list.clone();
+    }
+    s.validate()?;
+    Ok(s)
+}
+
+fn samples_csv(cases: &[CaseResult]) -> String {
+    let mut s = String::from(
+        "sigma_mm,sample,max,min,mean,std,filtered_max,filtered_min,filtered_std,contact_loss,loss_time_fraction,method\n",
+    );
+    for c in cases {
+        for (i, r) in c.samples.iter().enumerate() {
+            let d = &r.indicators;
+            let _ = writeln!(
+                s,
+                "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{:.9},{}",
+                c.sigma_mm,
+                i,
+                d.max,
+                d.min,
+                d.mean,
+                d.std,
+                d.filtered_max,
+                d.filtered_min,
+                d.filtered_std,
+                d.contact_loss,
+                d.loss_time_fraction,
+                r.method.as_str()
+            );
+        }
+    }
+    s
+}
+
+fn write_results(dir: &Path, cases: &[CaseResult], summary: &McSummary) -> Result<(), AppError> {
+    let fail = |p: &Path, e: std::io::Error| {
+        AppError::Failed(format!("cannot write {}: {e}", p.display()))
+    };
+    let p = dir.join("samples.csv");
+    write_atomic(&p, samples_csv(cases).as_bytes()).map_err(|e| fail(&p, e))?;
+    let p = dir.join("summary.json");
+    let json = serde_json::to_string_pretty(summary).expect("summary serialises");
+    write_atomic(&p, json.as_bytes()).map_err(|e| fail(&p, e))
+}
+
+/// Runs the Monte Carlo; writes samples.csv, summary.json and study.resolved.toml to the
+/// output folder (after every case, so an interrupted run keeps the finished cases).
+pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), AppError> {
+    let t0 = Instant::now();
+    let study = check_options(study, o)?;
+    let sim = Simulator::new(&study.model())?;
+    let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
+    ensure_writable_dir(&dir)
+        .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
+    let p = dir.join("study.resolved.toml");
+    let header = format!(
+        "# Study {} fully resolved by ocrtol {} (every default written out).\n",
+        study.name,
+        env!("CARGO_PKG_VERSION")
+    );
+    write_atomic(&p, (header + &study.to_toml()).as_bytes())
+        .map_err(|e| AppError::Failed(format!("cannot write {}: {e}", p.display())))?;
+
+    let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
+    let nominal = indicators::compute(&nominal_trace.force, sim.window_steps.clone(), &sim.filter);
+    let sur = AffineSurrogate::build(&sim);
+    let n = study.errors.samples;
+    let total = (n * study.errors.sigma_mm.len()) as u64;
+    let bar = if o.progress {
+        let b = ProgressBar::new(total);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{msg:>14} [{bar:40}] {pos}/{len} samples, {elapsed} elapsed, ~{eta} left",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut summary = McSummary {
+        study: study.name.clone(),
+        tool_version: env!("CARGO_PKG_VERSION").to_string(),
+        seed: study.errors.seed,
+        method: o.method,
+        complete: false,
+        nominal,
+        surrogate: SurrogateInfo {
+            free_supports: sur.free_supports(),
+            build_s: sur.build_s,
+            modes: sim.modes(),
+        },
+        cases: Vec::new(),
+        elapsed_s: 0.0,
+    };
+    let mut cases = Vec::new();
+    for &sigma in &study.errors.sigma_mm {
+        bar.set_message(format!("σ = {sigma} mm"));
+        let case = run_case(&sur, &study.errors, sigma, n, o.method, &|k| {
+            bar.inc(k as u64)
+        });
+        summary.cases.push(summarize(&case, nominal.std));
+        cases.push(case);
+        summary.elapsed_s = t0.elapsed().as_secs_f64();
+        write_results(&dir, &cases, &summary)?;
+    }
+    bar.finish_and_clear();
+    summary.complete = true;
+    summary.elapsed_s = t0.elapsed().as_secs_f64();
+    write_results(&dir, &cases, &summary)?;
+    Ok((summary, dir))
+}
+
+/// Human-readable table of a summary.
+pub fn summary_table(s: &McSummary) -> String {
+    let mut t = format!(
+        "study {}: nominal window std {:.3} N, max {:.2} N, min {:.2} N\n",
+        s.study, s.nominal.std, s.nominal.max, s.nominal.min
+    );
+    let _ = writeln!(
+        t,
+        "{:>9} {:>8} {:>7} {:>11} {:>11} {:>11} {:>9} {:>19} {:>8}",
+        "σ [mm]",
+        "samples",
+        "direct",
+        "std mean",
+        "max p95",
+        "min p05",
+        "p_loss",
+        "95 % CI",
+        "time"
+    );
+    let _ = writeln!(
+        t,
+        "{:>9} {:>8} {:>7} {:>11} {:>11} {:>11} {:>9} {:>19} {:>8}",
+        "", "", "", "[N]", "[N]", "[N]", "[-]", "[-]", "[s]"
+    );
+    for c in &s.cases {
+        let _ = writeln!(
+            t,
+            "{:>9} {:>8} {:>7} {:>11.3} {:>11.2} {:>11.2} {:>9.4} {:>19} {:>8.2}",
+            c.sigma_mm,
+            c.samples,
+            c.direct_samples,
+            c.std.mean,
+            c.max.p95,
+            c.min.p05,
+            c.p_loss,
+            format!("[{:.4}, {:.4}]", c.p_loss_ci.0, c.p_loss_ci.1),
+            c.elapsed_s
+        );
+    }
+    let _ = writeln!(
+        t,
+        "total {:.1} s (surrogate build {:.2} s)",
+        s.elapsed_s, s.surrogate.build_s
+    );
+    t
+}

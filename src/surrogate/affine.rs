@@ -1,0 +1,222 @@
+//! F(t; δ) = F_nom(t) + g(t)·δ while the head stays in contact (MODEL.md, "A property to
+//! exploit"). The rail, supports and pantograph are linear and the offsets δ enter only through
+//! the static rail profile under the contact point, so one lock-step run of the *bilateral*
+//! contact model (F = k_p·gap, negative allowed) with 1 + (free supports) lanes gives F_nom and
+//! every column of g at once. For a sample whose prediction stays > 0 at every record, the
+//! penalty model takes the same path (the max(0, ·) never acts), so the prediction *is* the
+//! simulation. Any other sample loses contact for certain at its first non-positive record; it is
+//! simulated directly with the penalty model, resumed from the stored state (nominal state +
+//! sensitivity states · δ) at the last snapshot before that record.
+
+use serde::Serialize;
+
+use crate::sim::filter::FiltFiltWorkspace;
+use crate::sim::indicators::{self, Indicators};
+use crate::sim::run::LaneInputs;
+use crate::sim::{ContactLaw, Simulator, Snapshot};
+
+/// How a sample's indicators were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SampleMethod {
+    /// From the affine prediction (exact: contact never lost).
+    Surrogate,
+    /// Direct nonlinear simulation (from a stored state, or from the start).
+    Direct,
+}
+
+impl SampleMethod {
+    /// Name written to samples.csv.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            SampleMethod::Surrogate => "surrogate",
+            SampleMethod::Direct => "direct",
+        }
+    }
+}
+
+/// Indicators of one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleResult {
+    /// Window indicators.
+    pub indicators: Indicators,
+    /// How they were obtained.
+    pub method: SampleMethod,
+}
+
+/// The affine map of one prepared simulator.
+pub struct AffineSurrogate<'a> {
+    sim: &'a Simulator,
+    /// Supports that receive offsets (all but the two ends).
+    free: Vec<usize>,
+    records: usize,
+    /// Nominal (bilateral) force at every record [N].
+    f_nom: Vec<f64>,
+    /// Sensitivities [N/m], layout `[record][k]` over the free supports.
+    g: Vec<f64>,
+    /// Filtered nominal force over the window records [N].
+    ff_nom: Vec<f64>,
+    /// Filtered sensitivities over the window records [N/m], `[w][k]`.
+    gf: Vec<f64>,
+    snapshots: Vec<Snapshot>,
+    /// Wall time of the build [s].
+    pub build_s: f64,
+}
+
+/// Records between stored states for the direct fallback.
+const SNAPSHOT_EVERY: usize = 200;
+
+impl<'a> AffineSurrogate<'a> {
+    /// Runs the nominal and sensitivity lanes of `sim` and stores the map.
+    pub fn build(sim: &'a Simulator) -> Self {
+        let t0 = std::time::Instant::now();
+        let free: Vec<usize> = sim.rail.section.free_supports().collect();
+        let lanes = 1 + free.len();
+        let ndof = sim.rail.ndof();
+        let mut profile = vec![0.0; ndof * lanes];
+        let nominal = sim.static_rail(&vec![0.0; sim.supports()]);
+        for i in 0..ndof {
+            profile[i * lanes] = nominal[i];
+        }
+        for (k, &s) in free.iter().enumerate() {
+            let inf = sim.support_influence(s);
+            for i in 0..ndof {
+                profile[i * lanes + 1 + k] = inf[i];
+            }
+        }
+        let mut uplift = vec![0.0; lanes];
+        uplift[0] = 1.0;
+        let (trace, snapshots) = sim.run_lanes(&LaneInputs {
+            profile: &profile,
+            uplift: &uplift,
+            law: ContactLaw::Bilateral,
+            from: None,
+            snapshot_every: SNAPSHOT_EVERY,
+            last: sim.steps,
+        });
+        let records = sim.steps + 1;
+        let nk = free.len();
+        let mut f_nom = Vec::with_capacity(records);
+        let mut g = Vec::with_capacity(records * nk);
+        for rec in trace.force.chunks_exact(lanes) {
+            f_nom.push(rec[0]);
+            g.extend_from_slice(&rec[1..]);
+        }
+        // Filter every lane over the whole series (the filter is linear), keep the window.
+        let win = sim.window_steps.clone();
+        let nw = win.len();
+        let mut ws = FiltFiltWorkspace::new(&sim.filter, records);
+        let mut col = vec![0.0; records];
+        let mut out = vec![0.0; records];
+        ws.apply(&f_nom, &mut out);
+        let ff_nom = out[win.clone()].to_vec();
+        let mut gf = vec![0.0; nw * nk];
+        for k in 0..nk {
+            for r in 0..records {
+                col[r] = g[r * nk + k];
+            }
+            ws.apply(&col, &mut out);
+            for (w, r) in win.clone().enumerate() {
+                gf[w * nk + k] = out[r];
+            }
+        }
+        Self {
+            sim,
+            free,
+            records,
+            f_nom,
+            g,
+            ff_nom,
+            gf,
+            snapshots,
+            build_s: t0.elapsed().as_secs_f64(),
+        }
+    }
+
+    /// Number of supports that receive offsets.
+    pub fn free_supports(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Predicted force at every record for offsets `d` of the free supports [m].
+    pub fn predict(&self, d: &[f64], out: &mut [f64]) {
+        let nk = self.free.len();
+        for (r, o) in out.iter_mut().enumerate() {
+            let row = &self.g[r * nk..(r + 1) * nk];
+            *o = self.f_nom[r] + row.iter().zip(d).map(|(a, b)| a * b).sum::<f64>();
+        }
+    }
+
+    /// Indicators of one sample with offsets `d` of the free supports [m]: from the prediction
+    /// when it keeps contact at every record, else by direct simulation from the last stored
+    /// state before the first predicted loss.
+    pub fn evaluate(&self, d: &[f64], work: &mut Vec<f64>) -> SampleResult {
+        work.resize(self.records, 0.0);
+        self.predict(d, work);
+        match work.iter().position(|&f| f <= 0.0) {
+            None => SampleResult {
+                indicators: self.from_prediction(d, work),
+                method: SampleMethod::Surrogate,
+            },
+            Some(first) => SampleResult {
+                indicators: self.direct_from(d, first, work),
+                method: SampleMethod::Direct,
+            },
+        }
+    }
+
+    fn from_prediction(&self, d: &[f64], f: &[f64]) -> Indicators {
+        let nk = self.free.len();
+        let win = self.sim.window_steps.clone();
+        let filt: Vec<f64> = (0..win.len())
+            .map(|w| {
+                let row = &self.gf[w * nk..(w + 1) * nk];
+                self.ff_nom[w] + row.iter().zip(d).map(|(a, b)| a * b).sum::<f64>()
+            })
+            .collect();
+        // Indicator code takes series indexed by record: pad the filtered window in place.
+        let mut full = vec![0.0; self.records];
+        full[win.clone()].copy_from_slice(&filt);
+        indicators::from_series(f, &full, win)
+    }
+
+    /// Full offsets vector (all supports) of free-support offsets `d`.
+    pub fn full_offsets(&self, d: &[f64]) -> Vec<f64> {
+        let mut off = vec![0.0; self.sim.supports()];
+        for (k, &s) in self.free.iter().enumerate() {
+            off[s] = d[k];
+        }
+        off
+    }
+
+    fn direct_from(&self, d: &[f64], first_loss: usize, predicted: &mut [f64]) -> Indicators {
+        let sim = self.sim;
+        let off = self.full_offsets(d);
+        let profile = sim.static_rail(&off);
+        // Latest snapshot at or before the last record still in contact.
+        let snap = self.snapshots.iter().rev().find(|s| s.step < first_loss);
+        let start = snap.map(|s| {
+            let mut w = Vec::with_capacity(1 + d.len());
+            w.push(1.0);
+            w.extend_from_slice(d);
+            s.combine(&w)
+        });
+        let (trace, _) = sim.run_lanes(&LaneInputs {
+            profile: &profile,
+            uplift: &[1.0],
+            law: ContactLaw::Penalty,
+            from: start.as_ref(),
+            snapshot_every: 0,
+            last: sim.steps,
+        });
+        // Records before the resume point are the prediction (identical: contact held).
+        predicted[trace.first..].copy_from_slice(&trace.force);
+        indicators::compute(predicted, sim.window_steps.clone(), &sim.filter)
+    }
+
+    /// Direct nonlinear simulation from the start (for validation), offsets `d` of the free supports.
+    pub fn direct(&self, d: &[f64]) -> Indicators {
+        let t = self.sim.simulate_offsets(&self.full_offsets(d));
+        indicators::compute(&t.force, self.sim.window_steps.clone(), &self.sim.filter)
+    }
+}

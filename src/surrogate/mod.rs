@@ -1,0 +1,8 @@
+//! The exact affine surrogate of the contact force in the support offsets, and the Monte
+//! Carlo of installation errors built on it. Pure: no files, no terminal.
+
+pub mod affine;
+pub mod montecarlo;
+
+pub use affine::{AffineSurrogate, SampleMethod, SampleResult};
+pub use montecarlo::{CaseResult, Method, run_case};

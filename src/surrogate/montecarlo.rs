@@ -1,0 +1,174 @@
+//! Monte Carlo of support-height errors: for one σ, every sample i takes its standardised draws
+//! z from stream (seed, i) (common random numbers across σ), offsets δ = σ z, and its indicators
+//! from the surrogate (or by direct simulation). Parallel over samples with rayon; results are
+//! ordered by sample id and do not depend on the thread count.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::affine::{AffineSurrogate, SampleMethod, SampleResult};
+use crate::stats::sampling::standard_draws;
+use crate::stats::summary::{Distribution as Dist, clopper_pearson, describe};
+use crate::study::ErrorSettings;
+
+/// How samples are evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Surrogate, direct simulation only where contact is lost.
+    Surrogate,
+    /// Direct simulation of every sample.
+    Direct,
+}
+
+/// Samples of one σ.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    /// σ [mm].
+    pub sigma_mm: f64,
+    /// One result per sample, ordered by sample id.
+    pub samples: Vec<SampleResult>,
+    /// Wall time of the case [s].
+    pub elapsed_s: f64,
+}
+
+/// Runs `n` samples at σ = `sigma_mm`. `progress` is called with the number of samples just
+/// finished (from worker threads).
+pub fn run_case(
+    sur: &AffineSurrogate,
+    errors: &ErrorSettings,
+    sigma_mm: f64,
+    n: usize,
+    method: Method,
+    progress: &(dyn Fn(usize) + Sync),
+) -> CaseResult {
+    let t0 = std::time::Instant::now();
+    let nk = sur.free_supports();
+    let sigma = sigma_mm * 1e-3;
+    let samples: Vec<SampleResult> = (0..n)
+        .into_par_iter()
+        .map_init(Vec::new, |work, i| {
+            let z = standard_draws(
+                errors.seed,
+                i as u64,
+                nk,
+                errors.distribution,
+                errors.truncation_sigmas,
+            );
+            let d: Vec<f64> = z.iter().map(|v| v * sigma).collect();
+            let r = match method {
+                Method::Surrogate => sur.evaluate(&d, work),
+                Method::Direct => SampleResult {
+                    indicators: sur.direct(&d),
+                    method: SampleMethod::Direct,
+                },
+            };
+            progress(1);
+            r
+        })
+        .collect();
+    CaseResult {
+        sigma_mm,
+        samples,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+    }
+}
+
+/// Distribution summary as written to summary.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct DistSummary {
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub sd: f64,
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
+    /// 1 % quantile.
+    pub p01: f64,
+    /// 5 % quantile.
+    pub p05: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95 % quantile.
+    pub p95: f64,
+    /// 99 % quantile.
+    pub p99: f64,
+}
+
+impl From<Dist> for DistSummary {
+    fn from(d: Dist) -> Self {
+        Self {
+            mean: d.mean,
+            sd: d.sd,
+            min: d.min,
+            max: d.max,
+            p01: d.p01,
+            p05: d.p05,
+            p50: d.p50,
+            p95: d.p95,
+            p99: d.p99,
+        }
+    }
+}
+
+/// Summary of one σ (an entry of `cases` in summary.json). Forces in N.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseSummary {
+    /// σ [mm].
+    pub sigma_mm: f64,
+    /// Samples.
+    pub samples: usize,
+    /// Samples simulated directly.
+    pub direct_samples: usize,
+    /// Window max of the raw force [N].
+    pub max: DistSummary,
+    /// Window min of the raw force [N].
+    pub min: DistSummary,
+    /// Window std of the raw force [N].
+    pub std: DistSummary,
+    /// Window max − min of the raw force [N].
+    pub range: DistSummary,
+    /// Fraction of samples that lose contact in the window.
+    pub p_loss: f64,
+    /// 95 % Clopper–Pearson interval of `p_loss`.
+    pub p_loss_ci: (f64, f64),
+    /// Fraction of samples that lose contact anywhere from the start to the end of the window.
+    pub p_loss_any: f64,
+    /// Fraction of samples whose window std is below the nominal one.
+    pub frac_std_below_nominal: f64,
+    /// Wall time of the case [s].
+    pub elapsed_s: f64,
+}
+
+/// Summarises a case against the nominal window std [N].
+pub fn summarize(case: &CaseResult, nominal_std: f64) -> CaseSummary {
+    let s = &case.samples;
+    let pick = |f: &dyn Fn(&SampleResult) -> f64| -> DistSummary {
+        describe(&s.iter().map(f).collect::<Vec<_>>())
+            .expect("at least one finite sample")
+            .into()
+    };
+    let n = s.len();
+    let lost = s.iter().filter(|r| r.indicators.contact_loss).count();
+    let any = s.iter().filter(|r| r.indicators.loss_any).count();
+    CaseSummary {
+        sigma_mm: case.sigma_mm,
+        samples: n,
+        direct_samples: s
+            .iter()
+            .filter(|r| r.method == SampleMethod::Direct)
+            .count(),
+        max: pick(&|r| r.indicators.max),
+        min: pick(&|r| r.indicators.min),
+        std: pick(&|r| r.indicators.std),
+        range: pick(&|r| r.indicators.max - r.indicators.min),
+        p_loss: lost as f64 / n as f64,
+        p_loss_ci: clopper_pearson(lost as u64, n as u64, 0.95).expect("n ≥ 1"),
+        p_loss_any: any as f64 / n as f64,
+        frac_std_below_nominal: s.iter().filter(|r| r.indicators.std < nominal_std).count() as f64
+            / n as f64,
+        elapsed_s: case.elapsed_s,
+    }
+}

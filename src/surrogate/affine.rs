@@ -155,7 +155,7 @@ impl<'a> AffineSurrogate<'a> {
         self.predict(d, work);
         match work.iter().position(|&f| f <= 0.0) {
             None => SampleResult {
-                indicators: self.from_prediction(d, work),
+                indicators: self.indicators_of_prediction(d, work),
                 method: SampleMethod::Surrogate,
             },
             Some(first) => SampleResult {
@@ -165,7 +165,7 @@ impl<'a> AffineSurrogate<'a> {
         }
     }
 
-    fn from_prediction(&self, d: &[f64], f: &[f64]) -> Indicators {
+    fn indicators_of_prediction(&self, d: &[f64], f: &[f64]) -> Indicators {
         let nk = self.free.len();
         let win = self.sim.window_steps.clone();
         let filt: Vec<f64> = (0..win.len())

@@ -151,9 +151,14 @@ impl Simulator {
                 let nr = rail.state_len() * r;
                 rail.load(&s.data[..nr]);
                 let p = &s.data[nr..];
-                pan.z.copy_from_slice(&p[..3 * r]);
-                pan.v.copy_from_slice(&p[3 * r..6 * r]);
-                pan.a.copy_from_slice(&p[6 * r..9 * r]);
+                // pantograph state stored as [quantity][mass][lane]; held as [lane][mass]
+                for (q, dst) in [&mut pan.z, &mut pan.v, &mut pan.a].into_iter().enumerate() {
+                    for i in 0..3 {
+                        for l in 0..r {
+                            dst[3 * l + i] = p[(3 * q + i) * r + l];
+                        }
+                    }
+                }
                 f_prev.copy_from_slice(&p[9 * r..10 * r]);
                 u_prev.copy_from_slice(&p[10 * r..11 * r]);
                 // The rail height at the contact point is not part of the state: the first
@@ -198,9 +203,11 @@ impl Simulator {
         let take = |n: usize, rail: &R, pan: &PanLanes, f: &[f64], u: &[f64]| -> Snapshot {
             let mut data = Vec::with_capacity((rail.state_len() + 11) * r);
             rail.save(&mut data);
-            data.extend_from_slice(&pan.z);
-            data.extend_from_slice(&pan.v);
-            data.extend_from_slice(&pan.a);
+            for x in [&pan.z, &pan.v, &pan.a] {
+                for i in 0..3 {
+                    data.extend((0..r).map(|l| x[3 * l + i]));
+                }
+            }
             data.extend_from_slice(f);
             data.extend_from_slice(u);
             Snapshot {

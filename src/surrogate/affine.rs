@@ -63,6 +63,62 @@ pub struct AffineSurrogate<'a> {
     pub build_s: f64,
 }
 
+/// out[b] = base + Σₖ g[k] · D[k][b] (D laid out `[k][b]`).
+#[inline]
+fn affine_row(base: f64, g: &[f64], dmat: &[f64], out: &mut [f64]) {
+    let nb = out.len();
+    out.iter_mut().for_each(|o| *o = base);
+    for (k, &gk) in g.iter().enumerate() {
+        let dk = &dmat[k * nb..(k + 1) * nb];
+        for (o, &d) in out.iter_mut().zip(dk) {
+            *o += gk * d;
+        }
+    }
+}
+
+/// Running max, min, and shifted sums of a series (shifted by a constant close to its mean, so
+/// that the variance does not cancel).
+#[derive(Debug, Clone, Copy)]
+struct Moments {
+    max: f64,
+    min: f64,
+    n: usize,
+    s1: f64,
+    s2: f64,
+}
+
+impl Moments {
+    fn new() -> Self {
+        Self {
+            max: f64::NEG_INFINITY,
+            min: f64::INFINITY,
+            n: 0,
+            s1: 0.0,
+            s2: 0.0,
+        }
+    }
+    #[inline]
+    fn push(&mut self, f: f64, shift: f64) {
+        self.max = self.max.max(f);
+        self.min = self.min.min(f);
+        let y = f - shift;
+        self.n += 1;
+        self.s1 += y;
+        self.s2 += y * y;
+    }
+    /// (max, min, mean, population std).
+    fn finish(&self, shift: f64) -> (f64, f64, f64, f64) {
+        let n = self.n as f64;
+        let m = self.s1 / n;
+        (
+            self.max,
+            self.min,
+            shift + m,
+            (self.s2 / n - m * m).max(0.0).sqrt(),
+        )
+    }
+}
+
 /// Records between stored states for the direct fallback.
 const SNAPSHOT_EVERY: usize = 200;
 
@@ -150,34 +206,96 @@ impl<'a> AffineSurrogate<'a> {
     /// Indicators of one sample with offsets `d` of the free supports [m]: from the prediction
     /// when it keeps contact at every record, else by direct simulation from the last stored
     /// state before the first predicted loss.
-    pub fn evaluate(&self, d: &[f64], work: &mut Vec<f64>) -> SampleResult {
-        work.resize(self.records, 0.0);
-        self.predict(d, work);
-        match work.iter().position(|&f| f <= 0.0) {
-            None => SampleResult {
-                indicators: self.indicators_of_prediction(d, work),
-                method: SampleMethod::Surrogate,
-            },
-            Some(first) => SampleResult {
-                indicators: self.direct_from(d, first, work),
-                method: SampleMethod::Direct,
-            },
-        }
+    pub fn evaluate(&self, d: &[f64]) -> SampleResult {
+        self.evaluate_batch(&[d.to_vec()]).remove(0)
     }
 
-    fn indicators_of_prediction(&self, d: &[f64], f: &[f64]) -> Indicators {
+    /// [`evaluate`](Self::evaluate) for a batch of samples: the prediction of all of them is one
+    /// matrix product g·[δ₁ … δ_B], row by row while the window statistics are accumulated, so
+    /// no full series is stored for samples that keep contact.
+    pub fn evaluate_batch(&self, ds: &[Vec<f64>]) -> Vec<SampleResult> {
+        let nb = ds.len();
         let nk = self.free.len();
+        // D laid out [k][b] so the inner loop runs over samples.
+        let mut dmat = vec![0.0; nk * nb];
+        for (b, d) in ds.iter().enumerate() {
+            assert_eq!(d.len(), nk, "one offset per free support");
+            for k in 0..nk {
+                dmat[k * nb + b] = d[k];
+            }
+        }
         let win = self.sim.window_steps.clone();
-        let filt: Vec<f64> = (0..win.len())
-            .map(|w| {
-                let row = &self.gf[w * nk..(w + 1) * nk];
-                self.ff_nom[w] + row.iter().zip(d).map(|(a, b)| a * b).sum::<f64>()
+        // Raw force over all records: first non-positive record and window moments.
+        let shift = self.f_nom[win.clone()].iter().sum::<f64>() / win.len() as f64;
+        let mut raw = vec![Moments::new(); nb];
+        let mut first_loss = vec![usize::MAX; nb];
+        let mut row = vec![0.0; nb];
+        for r in 0..self.records {
+            affine_row(
+                self.f_nom[r],
+                &self.g[r * nk..(r + 1) * nk],
+                &dmat,
+                &mut row,
+            );
+            let in_win = win.contains(&r);
+            for b in 0..nb {
+                let f = row[b];
+                if f <= 0.0 && first_loss[b] == usize::MAX {
+                    first_loss[b] = r;
+                }
+                if in_win {
+                    raw[b].push(f, shift);
+                }
+            }
+        }
+        // Filtered force over the window.
+        let fshift = self.ff_nom.iter().sum::<f64>() / self.ff_nom.len() as f64;
+        let mut filt = vec![Moments::new(); nb];
+        for w in 0..win.len() {
+            affine_row(
+                self.ff_nom[w],
+                &self.gf[w * nk..(w + 1) * nk],
+                &dmat,
+                &mut row,
+            );
+            for b in 0..nb {
+                filt[b].push(row[b], fshift);
+            }
+        }
+        let mut work = Vec::new();
+        (0..nb)
+            .map(|b| {
+                if first_loss[b] == usize::MAX {
+                    let (max, min, mean, std) = raw[b].finish(shift);
+                    let (fmax, fmin, fmean, fstd) = filt[b].finish(fshift);
+                    SampleResult {
+                        indicators: Indicators {
+                            max,
+                            min,
+                            mean,
+                            std,
+                            filtered_max: fmax,
+                            filtered_min: fmin,
+                            filtered_mean: fmean,
+                            filtered_std: fstd,
+                            stat_max: mean + 3.0 * std,
+                            stat_min: mean - 3.0 * std,
+                            contact_loss: false,
+                            loss_time_fraction: 0.0,
+                            loss_any: false,
+                        },
+                        method: SampleMethod::Surrogate,
+                    }
+                } else {
+                    work.resize(self.records, 0.0);
+                    self.predict(&ds[b], &mut work);
+                    SampleResult {
+                        indicators: self.direct_from(&ds[b], first_loss[b], &mut work),
+                        method: SampleMethod::Direct,
+                    }
+                }
             })
-            .collect();
-        // Indicator code takes series indexed by record: pad the filtered window in place.
-        let mut full = vec![0.0; self.records];
-        full[win.clone()].copy_from_slice(&filt);
-        indicators::from_series(f, &full, win)
+            .collect()
     }
 
     /// Full offsets vector (all supports) of free-support offsets `d`.

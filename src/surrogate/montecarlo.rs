@@ -32,6 +32,9 @@ pub struct CaseResult {
     pub elapsed_s: f64,
 }
 
+/// Samples evaluated together by one worker (one matrix product).
+const BATCH: usize = 64;
+
 /// Runs `n` samples at σ = `sigma_mm`. `progress` is called with the number of samples just
 /// finished (from worker threads).
 pub fn run_case(
@@ -45,25 +48,34 @@ pub fn run_case(
     let t0 = std::time::Instant::now();
     let nk = sur.free_supports();
     let sigma = sigma_mm * 1e-3;
-    let samples: Vec<SampleResult> = (0..n)
-        .into_par_iter()
-        .map_init(Vec::new, |work, i| {
-            let z = standard_draws(
-                errors.seed,
-                i as u64,
-                nk,
-                errors.distribution,
-                errors.truncation_sigmas,
-            );
-            let d: Vec<f64> = z.iter().map(|v| v * sigma).collect();
-            let r = match method {
-                Method::Surrogate => sur.evaluate(&d, work),
-                Method::Direct => SampleResult {
-                    indicators: sur.direct(&d),
-                    method: SampleMethod::Direct,
-                },
+    let draw = |i: usize| -> Vec<f64> {
+        standard_draws(
+            errors.seed,
+            i as u64,
+            nk,
+            errors.distribution,
+            errors.truncation_sigmas,
+        )
+        .iter()
+        .map(|v| v * sigma)
+        .collect()
+    };
+    let ids: Vec<usize> = (0..n).collect();
+    let samples: Vec<SampleResult> = ids
+        .par_chunks(BATCH)
+        .flat_map_iter(|chunk| {
+            let ds: Vec<Vec<f64>> = chunk.iter().map(|&i| draw(i)).collect();
+            let r: Vec<SampleResult> = match method {
+                Method::Surrogate => sur.evaluate_batch(&ds),
+                Method::Direct => ds
+                    .iter()
+                    .map(|d| SampleResult {
+                        indicators: sur.direct(d),
+                        method: SampleMethod::Direct,
+                    })
+                    .collect(),
             };
-            progress(1);
+            progress(chunk.len());
             r
         })
         .collect();

@@ -1,0 +1,84 @@
+//! Source: MODEL.md, "A property to exploit": while the head stays in contact the response is
+//! affine in the support offsets, so the surrogate must reproduce direct simulation exactly.
+//! Setup: the paper study (σ = 0, 1, 3.5, 10 mm, its seed), plus σ = 25 mm where most samples
+//! lose contact. Per σ: the first 20 samples, plus up to 5 samples among the first 3000 whose
+//! affine prediction loses contact (these go through the snapshot-resumed direct fallback).
+//! Goal: every indicator of every sample equal to the direct nonlinear simulation from the start
+//! within 1e-6 N (raw and filtered), and the same contact-loss classification.
+
+use ocrtol::sim::{Indicators, ModelSettings, Simulator};
+use ocrtol::stats::sampling::standard_draws;
+use ocrtol::study::ErrorSettings;
+use ocrtol::surrogate::{AffineSurrogate, SampleMethod};
+
+fn forces(i: &Indicators) -> [f64; 10] {
+    [
+        i.max,
+        i.min,
+        i.mean,
+        i.std,
+        i.filtered_max,
+        i.filtered_min,
+        i.filtered_mean,
+        i.filtered_std,
+        i.stat_max,
+        i.stat_min,
+    ]
+}
+
+#[test]
+fn surrogate_indicators_equal_direct_simulation() {
+    let sim = Simulator::new(&ModelSettings::default()).unwrap();
+    let sur = AffineSurrogate::build(&sim);
+    let e = ErrorSettings::default();
+    let nk = sur.free_supports();
+    let draw = |i: u64| standard_draws(e.seed, i, nk, e.distribution, e.truncation_sigmas);
+    let mut work = vec![0.0; sim.steps + 1];
+    let mut direct_seen = 0;
+    for sigma_mm in [0.0, 1.0, 3.5, 10.0, 25.0] {
+        let s = sigma_mm * 1e-3;
+        let mut ids: Vec<u64> = (0..20).collect();
+        let losing: Vec<u64> = (20..3000)
+            .filter(|&i| {
+                let d: Vec<f64> = draw(i).iter().map(|z| z * s).collect();
+                sur.predict(&d, &mut work);
+                work.iter().any(|&f| f <= 0.0)
+            })
+            .take(5)
+            .collect();
+        ids.extend(&losing);
+        for i in ids {
+            let d: Vec<f64> = draw(i).iter().map(|z| z * s).collect();
+            let a = sur.evaluate(&d);
+            let b = sur.direct(&d);
+            if a.method == SampleMethod::Direct {
+                direct_seen += 1;
+            }
+            for (x, y) in forces(&a.indicators).iter().zip(forces(&b)) {
+                assert!(
+                    (x - y).abs() < 1e-6,
+                    "σ {sigma_mm} mm, sample {i}: {x} vs {y} N ({:?})",
+                    a.method
+                );
+            }
+            assert_eq!(
+                a.indicators.contact_loss, b.contact_loss,
+                "σ {sigma_mm}, sample {i}"
+            );
+            assert_eq!(
+                a.indicators.loss_any, b.loss_any,
+                "σ {sigma_mm}, sample {i}"
+            );
+            assert!((a.indicators.loss_time_fraction - b.loss_time_fraction).abs() < 1e-12);
+        }
+        eprintln!(
+            "σ = {sigma_mm} mm: {} predicted-loss samples checked",
+            losing.len()
+        );
+    }
+    // The fallback path must have been exercised, or the test proves only half of the claim.
+    assert!(
+        direct_seen >= 5,
+        "only {direct_seen} fallback samples checked"
+    );
+}

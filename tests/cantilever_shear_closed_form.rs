@@ -37,6 +37,10 @@ fn cantilever_tip_deflection_with_shear_is_exact() {
     let exact = p * l.powi(3) / (3.0 * props.ei) + p * l / props.kga;
     for ne in [3, 10] {
         let fe = tip_deflection(ne, l, p, &props);
+        eprintln!(
+            "ne = {ne}: relative error {:.1e}",
+            ((fe - exact) / exact).abs()
+        );
         assert!(
             ((fe - exact) / exact).abs() < 1e-9,
             "ne = {ne}: {fe} vs {exact}"

@@ -37,5 +37,6 @@ fn undamped_free_vibration_conserves_energy() {
     let e0 = e[0];
     assert!(e0 > 0.0);
     let worst = e.iter().map(|x| ((x - e0) / e0).abs()).fold(0.0, f64::max);
+    eprintln!("energy {e0:.6e} J, largest relative drift {worst:.2e}");
     assert!(worst < 1e-6, "energy drift {worst:e}");
 }

@@ -1,10 +1,11 @@
 //! Source: Frýba, Vibration of Solids and Structures under Moving Loads (1972), §1.3: a
 //! constant force F moving at speed v over a simply supported Euler–Bernoulli beam,
 //! w(x,t) = (2F/ρAL) Σₙ sin(nπx/L) [sin Ωₙt − (Ωₙ/ωₙ) sin ωₙt] / (ωₙ² − Ωₙ²), Ωₙ = nπv/L.
-//! Setup: the rail's cross-section, L = 20 m on two very stiff supports (1e12 N/m), no
-//! damping, no gravity, F = 1000 N down, v = 130 km/h, Δt = 0.5 ms, 0.2 m elements.
+//! Setup: the rail's cross-section, one 8 m span on two very stiff supports (1e12 N/m), no
+//! damping, no gravity, F = 105 N down, v = 130 km/h, Δt = 0.5 ms, 0.2 m elements.
 //! Goal: the mid-span deflection history during the crossing within 1 % of its peak (the
-//! issue's bound; Timoshenko shear and rotary inertia change it by < 0.1 % at this length).
+//! issue's bound; Timoshenko shear changes the static deflection by φ = 12EI/(κGAL²) ≈ 0.2 %
+//! at this length, rotary inertia by less).
 
 use ocrtol::model::{
     DampingSettings, FlangeSettings, RailModel, RailSettings, Section, SectionSettings,
@@ -15,7 +16,7 @@ use ocrtol::sim::verify::moving_force;
 
 #[test]
 fn moving_force_midspan_deflection_matches_fryba() {
-    let l = 20.0;
+    let l = 8.0;
     let sec = Section::new(&SectionSettings {
         spans_m: Some(vec![l]),
         flange_min_span_m: 100.0,
@@ -37,7 +38,7 @@ fn moving_force_midspan_deflection_matches_fryba() {
         },
     )
     .unwrap();
-    let (f, v, dt) = (1000.0, 130.0 / 3.6, 5e-4);
+    let (f, v, dt) = (105.0, 130.0 / 3.6, 5e-4);
     let steps = (l / v / dt).floor() as usize;
     let mid = rail
         .mesh
@@ -74,6 +75,11 @@ fn moving_force_midspan_deflection_matches_fryba() {
     let worst = (0..=steps)
         .map(|n| (fe[n] - analytic(n as f64 * dt)).abs())
         .fold(0.0, f64::max);
+    eprintln!(
+        "peak {:.4} mm, worst error {:.4} % of peak",
+        peak * 1e3,
+        worst / peak * 100.0
+    );
     assert!(peak > 1e-4, "peak deflection {peak} m");
     assert!(
         worst < 0.01 * peak,

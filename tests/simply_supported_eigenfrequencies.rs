@@ -45,6 +45,12 @@ fn first_five_modes_of_simply_supported_beam() {
         let exact = (n as f64 * std::f64::consts::PI / l).powi(2) * (props.ei / props.rho_a).sqrt();
         let fe = b.omega2[n - 1].sqrt();
         let rel = (fe - exact) / exact;
+        eprintln!(
+            "mode {n}: {:.4} Hz vs {:.4} Hz analytic ({:+.4} %)",
+            fe / std::f64::consts::TAU,
+            exact / std::f64::consts::TAU,
+            rel * 100.0
+        );
         assert!(
             rel.abs() < 5e-3,
             "mode {n}: {fe} vs {exact} rad/s ({:.4} %)",

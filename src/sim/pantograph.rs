@@ -1,4 +1,9 @@
 //! The pantograph's three DOFs per lane, stepped with the same Newmark/HHT constants as the rail.
+//!
+//! Coordinates z are measured from the configuration in which the head is at the nominal contact
+//! height and the pantograph pushes with exactly its design uplift F0 (MODEL.md: "the static push
+//! at the nominal height is exactly F0"). The head–middle and middle–frame springs therefore carry
+//! a constant preload F0 in these coordinates: +F0 on the head, −F0 on the frame.
 
 use super::newmark::Coeffs;
 use crate::model::Pantograph;
@@ -49,33 +54,41 @@ impl<'a> PanLanes<'a> {
         }
     }
 
-    /// Static equilibrium under uplift `u` and contact force `f` of one lane.
-    pub fn set_static(&mut self, lane: usize, u: f64, f: f64) {
-        let z = mul3(&self.s.inv_k, &[-f, 0.0, u]);
+    /// Static equilibrium under uplift `u`, preload `pre` and contact force `f` of one lane.
+    pub fn set_static(&mut self, lane: usize, u: f64, pre: f64, f: f64) {
+        let z = mul3(&self.s.inv_k, &[pre - f, 0.0, u - pre]);
         self.z[3 * lane..3 * lane + 3].copy_from_slice(&z);
         self.v[3 * lane..3 * lane + 3].fill(0.0);
         self.a[3 * lane..3 * lane + 3].fill(0.0);
     }
 
-    /// All three masses at height `h`, at rest, no uplift nor contact force (ramp start).
-    pub fn set_touching(&mut self, lane: usize, h: f64) {
-        let z = [h, h, h];
-        let kz = mul3(&self.s.p.k, &z);
-        let acc = mul3(&self.s.inv_m, &[-kz[0], -kz[1], -kz[2]]);
+    /// Head at height `h`, stage springs at their rest length (preload `pre` released), at rest,
+    /// no uplift nor contact force (ramp start).
+    pub fn set_touching(&mut self, lane: usize, h: f64, pre: f64) {
+        let k = &self.s.p.k;
+        // k[0] = k₁, k[4] = k₁ + k₂, k[5] = −k₂.
+        let (k1, k2) = (k[0], -k[5]);
+        let z = [h, h - pre / k1, h - pre / k1 - pre / k2];
+        let kz = mul3(k, &z);
+        let acc = mul3(&self.s.inv_m, &[pre - kz[0], -kz[1], -pre - kz[2]]);
         self.z[3 * lane..3 * lane + 3].copy_from_slice(&z);
         self.v[3 * lane..3 * lane + 3].fill(0.0);
         self.a[3 * lane..3 * lane + 3].copy_from_slice(&acc);
     }
 
-    /// Head height with uplift `u` and no contact, at static equilibrium, and the static head
-    /// compliance to the contact force [m/N].
-    pub fn static_head(&self, u: f64) -> (f64, f64) {
-        (self.s.inv_k[2] * u, self.s.inv_k[0])
+    /// Head height with uplift `u`, preload `pre` and no contact, at static equilibrium, and the
+    /// static head compliance to the contact force [m/N].
+    pub fn static_head(&self, u: f64, pre: f64) -> (f64, f64) {
+        (
+            self.s.inv_k[0] * pre + self.s.inv_k[2] * (u - pre),
+            self.s.inv_k[0],
+        )
     }
 
-    /// Free prediction of lane `l` with uplift `u1` (new) and `u0`, contact force `f0` (previous).
-    /// Returns the free head height; `compliance()` gives the head's compliance.
-    pub fn predict(&mut self, l: usize, u1: f64, u0: f64, f0: f64) -> f64 {
+    /// Free prediction of lane `l` with uplift `u1` (new) and `u0`, contact force `f0` (previous)
+    /// and stage preload `pre` (constant). Returns the free head height; `compliance()` gives the
+    /// head's compliance.
+    pub fn predict(&mut self, l: usize, u1: f64, u0: f64, f0: f64, pre: f64) -> f64 {
         let c = self.s.c;
         let p = &self.s.p;
         let op = 1.0 + c.alpha;
@@ -89,8 +102,8 @@ impl<'a> PanLanes<'a> {
         let ct2 = mul3(&p.c, &t2);
         let kz = mul3(&p.k, &[z[0], z[1], z[2]]);
         let mut rhs: [f64; 3] = std::array::from_fn(|k| mt1[k] + ct2[k] + c.alpha * kz[k]);
-        rhs[2] += op * u1 - c.alpha * u0;
-        rhs[0] += c.alpha * f0;
+        rhs[2] += op * u1 - c.alpha * u0 - pre;
+        rhs[0] += c.alpha * f0 + pre;
         let y = mul3(&self.s.inv_a, &rhs);
         self.y[i..i + 3].copy_from_slice(&y);
         y[0]

@@ -117,6 +117,8 @@ impl Simulator {
         let r = rail.lanes();
         let kp = self.kp;
         let mut pan = PanLanes::new(&self.pan, r);
+        // Stage-spring preload (design uplift) of a lane with uplift multiplier 1.
+        let pre = self.settings.pantograph.uplift_n;
         let mut f_prev = vec![0.0; r];
         let mut u_prev = vec![0.0; r];
         let mut d0 = vec![0.0; r];
@@ -174,10 +176,10 @@ impl Simulator {
                     let cr = rail.static_compliance(cs0);
                     for l in 0..r {
                         let u = self.uplift_at(0.0) * inp.uplift[l];
-                        let (p0, cp) = pan.static_head(u);
+                        let (p0, cp) = pan.static_head(u, pre * inp.uplift[l]);
                         let w = ws(0, l);
                         fnew[l] = law(p0 - w, cr + cp);
-                        pan.set_static(l, u, fnew[l]);
+                        pan.set_static(l, u, pre * inp.uplift[l], fnew[l]);
                         u_prev[l] = u;
                         trace.force.push(fnew[l]);
                         trace.head.push(pan.z[3 * l]);
@@ -190,7 +192,7 @@ impl Simulator {
                     rail.set_rest();
                     for l in 0..r {
                         let w = ws(0, l);
-                        pan.set_touching(l, w);
+                        pan.set_touching(l, w, pre * inp.uplift[l]);
                         u_prev[l] = 0.0;
                         trace.force.push(0.0);
                         trace.head.push(w);
@@ -227,7 +229,7 @@ impl Simulator {
             let cp = pan.compliance();
             for l in 0..r {
                 let ul = u1 * inp.uplift[l];
-                let p0 = pan.predict(l, ul, u_prev[l], f_prev[l]);
+                let p0 = pan.predict(l, ul, u_prev[l], f_prev[l], pre * inp.uplift[l]);
                 let w = ws(n + 1, l);
                 let f = law(p0 - w - d0[l], cr + cp + rho);
                 fnew[l] = f;

@@ -3,27 +3,8 @@
 //! Goal: exit code 2, one clear message on stderr that names the key (or line) and the value,
 //! and no output folder left behind.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ocrtol-test-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
+mod common;
+use common::{run, tmpdir};
 
 fn bad_study(tag: &str, toml: &str, must: &[&str]) {
     let d = tmpdir(tag);

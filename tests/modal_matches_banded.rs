@@ -16,21 +16,6 @@ fn run(sim: &Simulator, off: &[f64]) -> Indicators {
     indicators::from_series(&t.force, &f, sim.window_steps.clone())
 }
 
-fn forces(i: &Indicators) -> [f64; 10] {
-    [
-        i.max,
-        i.min,
-        i.mean,
-        i.std,
-        i.filtered_max,
-        i.filtered_min,
-        i.filtered_mean,
-        i.filtered_std,
-        i.stat_max,
-        i.stat_min,
-    ]
-}
-
 #[test]
 fn modal_solver_matches_banded_within_005_n() {
     let mut s = ModelSettings::default();
@@ -47,9 +32,10 @@ fn modal_solver_matches_banded_within_005_n() {
     ] {
         let a = run(&modal, &off);
         let b = run(&banded, &off);
-        let worst = forces(&a)
+        let worst = a
+            .forces()
             .iter()
-            .zip(forces(&b))
+            .zip(b.forces())
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         eprintln!(

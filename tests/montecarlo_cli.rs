@@ -4,32 +4,13 @@
 //! from timings; (2) on the paper case the mean window std is at least the nominal std at each σ
 //! and p_loss does not decrease with σ; (3) bad options exit with code 2 and write nothing.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::{run, tmpdir};
 
 const STUDY: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/studies/support-height-errors.toml"
 );
-
-fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ocrtol-mc-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
 
 fn strip_timings(v: &mut serde_json::Value) {
     match v {

@@ -6,25 +6,10 @@
 //! Goal: every indicator of every sample equal to the direct nonlinear simulation from the start
 //! within 1e-6 N (raw and filtered), and the same contact-loss classification.
 
-use ocrtol::sim::{Indicators, ModelSettings, Simulator};
+use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::sampling::standard_draws;
 use ocrtol::study::ErrorSettings;
 use ocrtol::surrogate::{AffineSurrogate, SampleMethod};
-
-fn forces(i: &Indicators) -> [f64; 10] {
-    [
-        i.max,
-        i.min,
-        i.mean,
-        i.std,
-        i.filtered_max,
-        i.filtered_min,
-        i.filtered_mean,
-        i.filtered_std,
-        i.stat_max,
-        i.stat_min,
-    ]
-}
 
 #[test]
 fn surrogate_indicators_equal_direct_simulation() {
@@ -54,7 +39,7 @@ fn surrogate_indicators_equal_direct_simulation() {
             if a.method == SampleMethod::Direct {
                 direct_seen += 1;
             }
-            for (x, y) in forces(&a.indicators).iter().zip(forces(&b)) {
+            for (x, y) in a.indicators.forces().iter().zip(b.forces()) {
                 assert!(
                     (x - y).abs() < 1e-6,
                     "σ {sigma_mm} mm, sample {i}: {x} vs {y} N ({:?})",

@@ -1,5 +1,6 @@
 //! SVG figures made with plotters.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 fn err<E: std::fmt::Display>(e: E) -> String {
@@ -19,6 +20,47 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// White 1200×500 canvas with title, axes and their descriptions.
+fn frame<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>, String> {
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 18))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// Draws the legend box.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 18))
+        .draw()
+        .map_err(err)
+}
+
 /// Contact force along x: raw and filtered, with the window marked. Returns the SVG text.
 pub fn contact_force_svg(
     x: &[f64],
@@ -30,24 +72,15 @@ pub fn contact_force_svg(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1200, 500)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let (xlo, xhi) = (x[0], *x.last().unwrap());
         let (ylo, yhi) = range(raw.iter().chain(filtered).copied().chain([0.0]));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 24))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xlo..xhi, ylo..yhi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("position of the contact point x [m]")
-            .y_desc("contact force [N]")
-            .label_style(("sans-serif", 18))
-            .axis_desc_style(("sans-serif", 20))
-            .draw()
-            .map_err(err)?;
+        let mut chart = frame(
+            &root,
+            title,
+            (x[0], *x.last().unwrap()),
+            (ylo, yhi),
+            "position of the contact point x [m]",
+            "contact force [N]",
+        )?;
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(window.0, ylo), (window.1, yhi)],
@@ -77,13 +110,7 @@ pub fn contact_force_svg(
             .map_err(err)?
             .label("filtered")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 18))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -100,24 +127,14 @@ pub fn static_profile_svg(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1200, 500)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let (xlo, xhi) = (node_x[0], *node_x.last().unwrap());
-        let (ylo, yhi) = range(w_mm.iter().chain(support_mm).copied());
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 24))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(xlo..xhi, ylo..yhi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("height above nominal contact height [mm]")
-            .label_style(("sans-serif", 18))
-            .axis_desc_style(("sans-serif", 20))
-            .draw()
-            .map_err(err)?;
+        let mut chart = frame(
+            &root,
+            title,
+            (node_x[0], *node_x.last().unwrap()),
+            range(w_mm.iter().chain(support_mm).copied()),
+            "x [m]",
+            "height above nominal contact height [mm]",
+        )?;
         chart
             .draw_series(LineSeries::new(
                 node_x.iter().copied().zip(w_mm.iter().copied()),
@@ -136,13 +153,7 @@ pub fn static_profile_svg(
             .map_err(err)?
             .label("support (installed height)")
             .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, BLACK.filled()));
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 18))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart)?;
         root.present().map_err(err)?;
     }
     Ok(svg)

@@ -51,27 +51,63 @@ pub fn moments(x: &[f64]) -> (f64, f64, f64, f64) {
     (mx, mn, mean, var.sqrt())
 }
 
+impl Indicators {
+    /// Assembles the indicators from the window moments (max, min, mean, std) of the raw and the
+    /// filtered force, the fraction of window records without contact, and whether contact is lost
+    /// anywhere before the window end.
+    pub fn from_moments(
+        raw: (f64, f64, f64, f64),
+        filtered: (f64, f64, f64, f64),
+        lost_fraction: f64,
+        loss_any: bool,
+    ) -> Self {
+        let (max, min, mean, std) = raw;
+        let (fmax, fmin, fmean, fstd) = filtered;
+        Indicators {
+            max,
+            min,
+            mean,
+            std,
+            filtered_max: fmax,
+            filtered_min: fmin,
+            filtered_mean: fmean,
+            filtered_std: fstd,
+            stat_max: mean + 3.0 * std,
+            stat_min: mean - 3.0 * std,
+            contact_loss: lost_fraction > 0.0,
+            loss_time_fraction: lost_fraction,
+            loss_any,
+        }
+    }
+
+    /// The ten force indicators [N] in a fixed order: max, min, mean, std, filtered max, min,
+    /// mean, std, statistical max, min.
+    pub fn forces(&self) -> [f64; 10] {
+        [
+            self.max,
+            self.min,
+            self.mean,
+            self.std,
+            self.filtered_max,
+            self.filtered_min,
+            self.filtered_mean,
+            self.filtered_std,
+            self.stat_max,
+            self.stat_min,
+        ]
+    }
+}
+
 /// Indicators from the raw force of records 0..=last (`force`) and its filtered version.
 pub fn from_series(force: &[f64], filtered: &[f64], window: std::ops::Range<usize>) -> Indicators {
     let w = &force[window.clone()];
-    let (max, min, mean, std) = moments(w);
-    let (fmax, fmin, fmean, fstd) = moments(&filtered[window.clone()]);
     let lost = w.iter().filter(|&&f| f <= 0.0).count();
-    Indicators {
-        max,
-        min,
-        mean,
-        std,
-        filtered_max: fmax,
-        filtered_min: fmin,
-        filtered_mean: fmean,
-        filtered_std: fstd,
-        stat_max: mean + 3.0 * std,
-        stat_min: mean - 3.0 * std,
-        contact_loss: lost > 0,
-        loss_time_fraction: lost as f64 / w.len() as f64,
-        loss_any: force[..window.end].iter().any(|&f| f <= 0.0),
-    }
+    Indicators::from_moments(
+        moments(w),
+        moments(&filtered[window.clone()]),
+        lost as f64 / w.len() as f64,
+        force[..window.end].iter().any(|&f| f <= 0.0),
+    )
 }
 
 /// Indicators of a raw force series (records 0..=last), filtering it with `filter`.

@@ -2,7 +2,7 @@
 //! intervals.
 
 /// Distribution summary of a sample of f64 values.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Distribution {
     pub mean: f64,
     pub sd: f64,

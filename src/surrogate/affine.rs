@@ -266,24 +266,13 @@ impl<'a> AffineSurrogate<'a> {
         (0..nb)
             .map(|b| {
                 if first_loss[b] == usize::MAX {
-                    let (max, min, mean, std) = raw[b].finish(shift);
-                    let (fmax, fmin, fmean, fstd) = filt[b].finish(fshift);
                     SampleResult {
-                        indicators: Indicators {
-                            max,
-                            min,
-                            mean,
-                            std,
-                            filtered_max: fmax,
-                            filtered_min: fmin,
-                            filtered_mean: fmean,
-                            filtered_std: fstd,
-                            stat_max: mean + 3.0 * std,
-                            stat_min: mean - 3.0 * std,
-                            contact_loss: false,
-                            loss_time_fraction: 0.0,
-                            loss_any: false,
-                        },
+                        indicators: Indicators::from_moments(
+                            raw[b].finish(shift),
+                            filt[b].finish(fshift),
+                            0.0,
+                            false,
+                        ),
                         method: SampleMethod::Surrogate,
                     }
                 } else {

@@ -86,45 +86,6 @@ pub fn run_case(
     }
 }
 
-/// Distribution summary as written to summary.json.
-#[derive(Debug, Clone, Serialize)]
-pub struct DistSummary {
-    /// Mean.
-    pub mean: f64,
-    /// Sample standard deviation.
-    pub sd: f64,
-    /// Smallest.
-    pub min: f64,
-    /// Largest.
-    pub max: f64,
-    /// 1 % quantile.
-    pub p01: f64,
-    /// 5 % quantile.
-    pub p05: f64,
-    /// Median.
-    pub p50: f64,
-    /// 95 % quantile.
-    pub p95: f64,
-    /// 99 % quantile.
-    pub p99: f64,
-}
-
-impl From<Dist> for DistSummary {
-    fn from(d: Dist) -> Self {
-        Self {
-            mean: d.mean,
-            sd: d.sd,
-            min: d.min,
-            max: d.max,
-            p01: d.p01,
-            p05: d.p05,
-            p50: d.p50,
-            p95: d.p95,
-            p99: d.p99,
-        }
-    }
-}
-
 /// Summary of one σ (an entry of `cases` in summary.json). Forces in N.
 #[derive(Debug, Clone, Serialize)]
 pub struct CaseSummary {
@@ -135,13 +96,13 @@ pub struct CaseSummary {
     /// Samples simulated directly.
     pub direct_samples: usize,
     /// Window max of the raw force [N].
-    pub max: DistSummary,
+    pub max: Dist,
     /// Window min of the raw force [N].
-    pub min: DistSummary,
+    pub min: Dist,
     /// Window std of the raw force [N].
-    pub std: DistSummary,
+    pub std: Dist,
     /// Window max − min of the raw force [N].
-    pub range: DistSummary,
+    pub range: Dist,
     /// Fraction of samples that lose contact in the window.
     pub p_loss: f64,
     /// 95 % Clopper–Pearson interval of `p_loss`.
@@ -157,10 +118,8 @@ pub struct CaseSummary {
 /// Summarises a case against the nominal window std [N].
 pub fn summarize(case: &CaseResult, nominal_std: f64) -> CaseSummary {
     let s = &case.samples;
-    let pick = |f: &dyn Fn(&SampleResult) -> f64| -> DistSummary {
-        describe(&s.iter().map(f).collect::<Vec<_>>())
-            .expect("at least one finite sample")
-            .into()
+    let pick = |f: &dyn Fn(&SampleResult) -> f64| -> Dist {
+        describe(&s.iter().map(f).collect::<Vec<_>>()).expect("at least one finite sample")
     };
     let n = s.len();
     let lost = s.iter().filter(|r| r.indicators.contact_loss).count();

@@ -3,7 +3,7 @@
 //! build (assembly, modal basis, contact shapes) that a study pays once.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ocrtol::sim::{ModelSettings, Simulator, Solver, indicators};
+use ocrtol::sim::{ModelSettings, Simulator, Solver};
 
 fn bench(c: &mut Criterion) {
     let s = ModelSettings::default();
@@ -14,7 +14,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("simulate nominal (time loop + indicators)", |b| {
         b.iter(|| {
             let t = sim.simulate_offsets(&zero);
-            indicators::compute(&t.force, sim.window_steps.clone(), &sim.filter)
+            sim.indicators(&t.force)
         })
     });
     g.sample_size(10);

@@ -3,12 +3,12 @@
 //! 0.1 m elements.
 //! Goal: each refinement changes the window std by < 1 % and the window max by < 1 N.
 
-use ocrtol::sim::{Indicators, ModelSettings, Simulator, indicators};
+use ocrtol::sim::{Indicators, ModelSettings, Simulator};
 
 fn nominal(s: &ModelSettings) -> Indicators {
     let sim = Simulator::new(s).unwrap();
     let t = sim.simulate_offsets(&vec![0.0; sim.supports()]);
-    indicators::compute(&t.force, sim.window_steps.clone(), &sim.filter)
+    sim.indicators(&t.force)
 }
 
 fn check(name: &str, base: &Indicators, fine: &Indicators) {

@@ -6,14 +6,14 @@
 //! same contact-loss classification.
 
 use ocrtol::sim::filter::filtfilt;
-use ocrtol::sim::{Indicators, ModelSettings, Simulator, Solver, indicators};
+use ocrtol::sim::{Indicators, ModelSettings, Simulator, Solver};
 use ocrtol::stats::sampling::{offsets, standard_draws};
 use ocrtol::study::Distribution;
 
 fn run(sim: &Simulator, off: &[f64]) -> Indicators {
     let t = sim.simulate_offsets(off);
     let f = filtfilt(&sim.filter, &t.force);
-    indicators::from_series(&t.force, &f, sim.window_steps.clone())
+    sim.indicators_filtered(&t.force, &f)
 }
 
 #[test]

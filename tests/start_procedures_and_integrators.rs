@@ -8,12 +8,12 @@
 //! newton there); (c) HHT's mild numerical damping changes the window std by < 2 % and the mean by
 //! < 0.05 N.
 
-use ocrtol::sim::{Integrator, ModelSettings, Simulator, StartProcedure, indicators};
+use ocrtol::sim::{Integrator, ModelSettings, Simulator, StartProcedure};
 
 fn run(s: &ModelSettings) -> (Vec<f64>, ocrtol::sim::Indicators) {
     let sim = Simulator::new(s).unwrap();
     let t = sim.simulate_offsets(&vec![0.0; sim.supports()]);
-    let i = indicators::compute(&t.force, sim.window_steps.clone(), &sim.filter);
+    let i = sim.indicators(&t.force);
     (t.force, i)
 }
 

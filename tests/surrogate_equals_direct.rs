@@ -1,8 +1,9 @@
 //! Source: MODEL.md, "A property to exploit": while the head stays in contact the response is
 //! affine in the support offsets, so the surrogate must reproduce direct simulation exactly.
 //! Setup: the paper study (σ = 0, 1, 3.5, 10 mm, its seed), plus σ = 25 mm where most samples
-//! lose contact. Per σ: the first 20 samples, plus up to 5 samples among the first 3000 whose
-//! affine prediction loses contact (these go through the snapshot-resumed direct fallback).
+//! lose contact. Per σ: the first 20 samples, plus up to 5 samples whose affine prediction loses
+//! contact anywhere and up to 3 that lose it inside the window (scanning all 10 000 samples at
+//! 10 and 25 mm, 3000 below): these go through the snapshot-resumed direct fallback.
 //! Goal: every indicator of every sample equal to the direct nonlinear simulation from the start
 //! within 1e-6 N (raw and filtered), and the same contact-loss classification.
 
@@ -20,17 +21,36 @@ fn surrogate_indicators_equal_direct_simulation() {
     let draw = |i: u64| standard_draws(e.seed, i, nk, e.distribution, e.truncation_sigmas);
     let mut work = vec![0.0; sim.steps + 1];
     let mut direct_seen = 0;
+    let mut window_losses = 0;
     for sigma_mm in [0.0, 1.0, 3.5, 10.0, 25.0] {
         let s = sigma_mm * 1e-3;
         let mut ids: Vec<u64> = (0..20).collect();
-        let losing: Vec<u64> = (20..3000)
-            .filter(|&i| {
-                let d: Vec<f64> = draw(i).iter().map(|z| z * s).collect();
-                sur.predict(&d, &mut work);
-                work.iter().any(|&f| f <= 0.0)
-            })
-            .take(5)
-            .collect();
+        // Samples whose prediction loses contact anywhere (first 5) and inside the window
+        // (first 3), among the study's 10 000 (3000 where none is expected).
+        let scan = if sigma_mm >= 10.0 { 10_000 } else { 3000 };
+        let win = sim.window_steps.clone();
+        let (mut anywhere, mut in_window) = (Vec::new(), Vec::new());
+        for i in 20..scan {
+            if anywhere.len() >= 5 && in_window.len() >= 3 {
+                break;
+            }
+            let d: Vec<f64> = draw(i).iter().map(|z| z * s).collect();
+            sur.predict(&d, &mut work);
+            if work.iter().any(|&f| f <= 0.0) && anywhere.len() < 5 {
+                anywhere.push(i);
+            }
+            if work[win.clone()].iter().any(|&f| f <= 0.0) && in_window.len() < 3 {
+                in_window.push(i);
+            }
+        }
+        if sigma_mm == 10.0 {
+            assert!(
+                !in_window.is_empty(),
+                "no window contact loss among 10 000 samples at 10 mm"
+            );
+        }
+        let mut losing = anywhere.clone();
+        losing.extend(in_window.iter().filter(|i| !anywhere.contains(i)));
         ids.extend(&losing);
         for i in ids {
             let d: Vec<f64> = draw(i).iter().map(|z| z * s).collect();
@@ -38,6 +58,9 @@ fn surrogate_indicators_equal_direct_simulation() {
             let b = sur.direct(&d);
             if a.method == SampleMethod::Direct {
                 direct_seen += 1;
+            }
+            if b.contact_loss {
+                window_losses += 1;
             }
             for (x, y) in a.indicators.forces().iter().zip(b.forces()) {
                 assert!(
@@ -65,5 +88,10 @@ fn surrogate_indicators_equal_direct_simulation() {
     assert!(
         direct_seen >= 5,
         "only {direct_seen} fallback samples checked"
+    );
+    // ... and so must the window classification of samples that really lose contact.
+    assert!(
+        window_losses >= 3,
+        "only {window_losses} samples with window contact loss checked"
     );
 }

@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::report::files::{ensure_writable_dir, write_atomic};
 use crate::report::plots;
 use crate::sim::filter::filtfilt;
-use crate::sim::{Indicators, SimError, Simulator, indicators};
+use crate::sim::{Indicators, SimError, Simulator};
 use crate::study::{Study, StudyError};
 
 /// Errors at the edge of the tool. `BadInput` maps to exit code 2.
@@ -130,7 +130,7 @@ pub fn simulate(
     let trace = sim.simulate_offsets(&offsets);
     let run_s = t1.elapsed().as_secs_f64();
     let filtered = filtfilt(&sim.filter, &trace.force);
-    let ind = indicators::from_series(&trace.force, &filtered, sim.window_steps.clone());
+    let ind = sim.indicators_filtered(&trace.force, &filtered);
     let report = SimulateReport {
         indicators: ind,
         steps: sim.steps,

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::AppError;
 use crate::report::files::{ensure_writable_dir, write_atomic};
-use crate::sim::{Indicators, Simulator, indicators};
+use crate::sim::{Indicators, Simulator};
 use crate::study::Study;
 use crate::surrogate::montecarlo::{CaseSummary, summarize};
 use crate::surrogate::{AffineSurrogate, CaseResult, Method, run_case};
@@ -148,7 +148,7 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
         .map_err(|e| AppError::Failed(format!("cannot write {}: {e}", p.display())))?;
 
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
-    let nominal = indicators::compute(&nominal_trace.force, sim.window_steps.clone(), &sim.filter);
+    let nominal = sim.indicators(&nominal_trace.force);
     let sur = AffineSurrogate::build(&sim);
     let n = study.errors.samples;
     let total = (n * study.errors.sigma_mm.len()) as u64;

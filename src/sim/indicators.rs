@@ -99,22 +99,36 @@ impl Indicators {
 }
 
 /// Indicators from the raw force of records 0..=last (`force`) and its filtered version.
-pub fn from_series(force: &[f64], filtered: &[f64], window: std::ops::Range<usize>) -> Indicators {
+/// Records before `loss_from` never count as contact loss (the ramp start begins touching at
+/// zero force).
+pub fn from_series(
+    force: &[f64],
+    filtered: &[f64],
+    window: std::ops::Range<usize>,
+    loss_from: usize,
+) -> Indicators {
     let w = &force[window.clone()];
     let lost = w.iter().filter(|&&f| f <= 0.0).count();
     Indicators::from_moments(
         moments(w),
         moments(&filtered[window.clone()]),
         lost as f64 / w.len() as f64,
-        force[..window.end].iter().any(|&f| f <= 0.0),
+        force[loss_from.min(window.end)..window.end]
+            .iter()
+            .any(|&f| f <= 0.0),
     )
 }
 
 /// Indicators of a raw force series (records 0..=last), filtering it with `filter`.
-pub fn compute(force: &[f64], window: std::ops::Range<usize>, filter: &Iir) -> Indicators {
+pub fn compute(
+    force: &[f64],
+    window: std::ops::Range<usize>,
+    loss_from: usize,
+    filter: &Iir,
+) -> Indicators {
     let mut out = vec![0.0; force.len()];
     FiltFiltWorkspace::new(filter, force.len()).apply(force, &mut out);
-    from_series(force, &out, window)
+    from_series(force, &out, window, loss_from)
 }
 
 #[cfg(test)]
@@ -131,11 +145,14 @@ mod tests {
     #[test]
     fn loss_counted_in_window_only() {
         let f = [0.0, 5.0, 0.0, 6.0, 7.0, 0.0];
-        let i = from_series(&f, &f, 1..5);
+        let i = from_series(&f, &f, 1..5, 0);
         assert!(i.contact_loss);
         assert!((i.loss_time_fraction - 0.25).abs() < 1e-15);
         assert!(i.loss_any);
-        let j = from_series(&f, &f, 3..5);
+        let j = from_series(&f, &f, 3..5, 0);
         assert!(!j.contact_loss && j.loss_any);
+        // a ramp start touches at zero force at record 0: not a loss
+        let k = from_series(&[0.0, 5.0, 6.0], &[0.0, 5.0, 6.0], 1..3, 1);
+        assert!(!k.loss_any);
     }
 }

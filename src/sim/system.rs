@@ -7,10 +7,11 @@ use serde::{Deserialize, Serialize};
 use super::SimError;
 use super::banded::BandedData;
 use super::filter::{Iir, butter_lowpass};
+use super::indicators::{self, Indicators};
 use super::modal::ModalData;
 use super::newmark::Coeffs;
 use super::pantograph::PanStep;
-use super::settings::{RunSettings, Solver, StopAt, WindowSettings};
+use super::settings::{RunSettings, Solver, StartProcedure, StopAt, WindowSettings};
 use crate::model::band::BandLdlt;
 use crate::model::modal::modal_basis;
 use crate::model::{
@@ -173,6 +174,30 @@ impl Simulator {
             pan,
             u_static,
         })
+    }
+
+    /// First record that can count as contact loss: 1 for the `ramp` start (its record 0 is the
+    /// head touching at zero force, not a loss), 0 otherwise.
+    pub fn loss_from(&self) -> usize {
+        match self.settings.run.start {
+            StartProcedure::Ramp => 1,
+            StartProcedure::StaticContact => 0,
+        }
+    }
+
+    /// Window indicators of a raw force series of records 0..=steps, filtering it.
+    pub fn indicators(&self, force: &[f64]) -> Indicators {
+        indicators::compute(
+            force,
+            self.window_steps.clone(),
+            self.loss_from(),
+            &self.filter,
+        )
+    }
+
+    /// Window indicators of a raw force series and its filtered version.
+    pub fn indicators_filtered(&self, force: &[f64], filtered: &[f64]) -> Indicators {
+        indicators::from_series(force, filtered, self.window_steps.clone(), self.loss_from())
     }
 
     /// Number of supports.

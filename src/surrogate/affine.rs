@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use crate::sim::filter::FiltFiltWorkspace;
-use crate::sim::indicators::{self, Indicators};
+use crate::sim::indicators::Indicators;
 use crate::sim::run::LaneInputs;
 use crate::sim::{ContactLaw, Simulator, Snapshot};
 
@@ -230,6 +230,7 @@ impl<'a> AffineSurrogate<'a> {
         let mut raw = vec![Moments::new(); nb];
         let mut first_loss = vec![usize::MAX; nb];
         let mut row = vec![0.0; nb];
+        let lf = self.sim.loss_from();
         for r in 0..self.records {
             affine_row(
                 self.f_nom[r],
@@ -240,7 +241,7 @@ impl<'a> AffineSurrogate<'a> {
             let in_win = win.contains(&r);
             for b in 0..nb {
                 let f = row[b];
-                if f <= 0.0 && first_loss[b] == usize::MAX {
+                if f <= 0.0 && r >= lf && first_loss[b] == usize::MAX {
                     first_loss[b] = r;
                 }
                 if in_win {
@@ -318,12 +319,12 @@ impl<'a> AffineSurrogate<'a> {
         });
         // Records before the resume point are the prediction (identical: contact held).
         predicted[trace.first..].copy_from_slice(&trace.force);
-        indicators::compute(predicted, sim.window_steps.clone(), &sim.filter)
+        sim.indicators(predicted)
     }
 
     /// Direct nonlinear simulation from the start (for validation), offsets `d` of the free supports.
     pub fn direct(&self, d: &[f64]) -> Indicators {
         let t = self.sim.simulate_offsets(&self.full_offsets(d));
-        indicators::compute(&t.force, self.sim.window_steps.clone(), &self.sim.filter)
+        self.sim.indicators(&t.force)
     }
 }

@@ -109,11 +109,16 @@ pub struct CaseSummary {
     pub p_loss_ci: (f64, f64),
     /// Fraction of samples that lose contact anywhere from the start to the end of the window.
     pub p_loss_any: f64,
-    /// Fraction of samples whose window std is below the nominal one.
+    /// Fraction of samples whose window std is below the nominal one (by more than rounding:
+    /// a relative 1e-9).
     pub frac_std_below_nominal: f64,
     /// Wall time of the case [s].
     pub elapsed_s: f64,
 }
+
+/// Relative margin below the nominal std that counts as "below": the surrogate and the direct
+/// simulation compute the same std in a different order, which differs by ~1e-15.
+const STD_TOLERANCE: f64 = 1e-9;
 
 /// Summarises a case against the nominal window std [N].
 pub fn summarize(case: &CaseResult, nominal_std: f64) -> CaseSummary {
@@ -138,7 +143,10 @@ pub fn summarize(case: &CaseResult, nominal_std: f64) -> CaseSummary {
         p_loss: lost as f64 / n as f64,
         p_loss_ci: clopper_pearson(lost as u64, n as u64, 0.95).expect("n ≥ 1"),
         p_loss_any: any as f64 / n as f64,
-        frac_std_below_nominal: s.iter().filter(|r| r.indicators.std < nominal_std).count() as f64
+        frac_std_below_nominal: s
+            .iter()
+            .filter(|r| r.indicators.std < nominal_std * (1.0 - STD_TOLERANCE))
+            .count() as f64
             / n as f64,
         elapsed_s: case.elapsed_s,
     }

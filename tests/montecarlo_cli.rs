@@ -29,6 +29,10 @@ fn thread_count_does_not_change_results() {
     let mut outs = Vec::new();
     for t in ["1", "2"] {
         let out = d.join(format!("t{t}"));
+        // Leftovers of an earlier, interrupted run must not survive this one.
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("samples.in-progress.csv"), "stale").unwrap();
+        std::fs::write(out.join("summary.in-progress.json"), "stale").unwrap();
         let (code, _, err) = run(&[
             "montecarlo",
             STUDY,
@@ -45,6 +49,9 @@ fn thread_count_does_not_change_results() {
         let csv = std::fs::read(out.join("samples.csv")).unwrap();
         let mut json: serde_json::Value =
             serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(json["complete"], true);
+        assert!(!out.join("samples.in-progress.csv").exists());
+        assert!(!out.join("summary.in-progress.json").exists());
         strip_timings(&mut json);
         outs.push((csv, json));
     }

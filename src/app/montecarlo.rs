@@ -118,19 +118,50 @@ fn samples_csv(cases: &[CaseResult]) -> String {
     s
 }
 
-fn write_results(dir: &Path, cases: &[CaseResult], summary: &McSummary) -> Result<(), AppError> {
+/// File names of the results: final, and while the run is going.
+const SAMPLES: &str = "samples.csv";
+const SUMMARY: &str = "summary.json";
+const SAMPLES_RUNNING: &str = "samples.in-progress.csv";
+const SUMMARY_RUNNING: &str = "summary.in-progress.json";
+
+fn write_results(
+    dir: &Path,
+    cases: &[CaseResult],
+    summary: &McSummary,
+    names: (&str, &str),
+) -> Result<(), AppError> {
     let fail = |p: &Path, e: std::io::Error| {
         AppError::Failed(format!("cannot write {}: {e}", p.display()))
     };
-    let p = dir.join("samples.csv");
+    let p = dir.join(names.0);
     write_atomic(&p, samples_csv(cases).as_bytes()).map_err(|e| fail(&p, e))?;
-    let p = dir.join("summary.json");
+    let p = dir.join(names.1);
     let json = serde_json::to_string_pretty(summary).expect("summary serialises");
     write_atomic(&p, json.as_bytes()).map_err(|e| fail(&p, e))
 }
 
-/// Runs the Monte Carlo; writes samples.csv, summary.json and study.resolved.toml to the
-/// output folder (after every case, so an interrupted run keeps the finished cases).
+/// Removes `names` from `dir` where present (results of an earlier run).
+fn remove_stale(dir: &Path, names: &[&str]) -> Result<(), AppError> {
+    for n in names {
+        let p = dir.join(n);
+        match std::fs::remove_file(&p) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(AppError::Failed(format!(
+                    "cannot remove the earlier result {}: {e}",
+                    p.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs the Monte Carlo; writes study.resolved.toml, samples.csv and summary.json to the output
+/// folder. Results of an earlier run there are removed first. While the run goes, the finished
+/// cases are kept in samples.in-progress.csv and summary.in-progress.json (`complete: false`),
+/// so an interrupted run keeps them and never leaves a file with a final name that is not final.
 pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), AppError> {
     let t0 = Instant::now();
     let study = check_options(study, o)?;
@@ -138,6 +169,7 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
+    remove_stale(&dir, &[SAMPLES, SUMMARY, SAMPLES_RUNNING, SUMMARY_RUNNING])?;
     let p = dir.join("study.resolved.toml");
     let header = format!(
         "# Study {} fully resolved by ocrtol {} (every default written out).\n",
@@ -189,12 +221,13 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
         summary.cases.push(summarize(&case, nominal.std));
         cases.push(case);
         summary.elapsed_s = t0.elapsed().as_secs_f64();
-        write_results(&dir, &cases, &summary)?;
+        write_results(&dir, &cases, &summary, (SAMPLES_RUNNING, SUMMARY_RUNNING))?;
     }
     bar.finish_and_clear();
     summary.complete = true;
     summary.elapsed_s = t0.elapsed().as_secs_f64();
-    write_results(&dir, &cases, &summary)?;
+    write_results(&dir, &cases, &summary, (SAMPLES, SUMMARY))?;
+    remove_stale(&dir, &[SAMPLES_RUNNING, SUMMARY_RUNNING])?;
     Ok((summary, dir))
 }
 

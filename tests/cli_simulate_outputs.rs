@@ -93,7 +93,9 @@ fn out_folder_holds_series_and_figures() {
     assert_eq!(first[1], 9.0, "starts at the support after the end spans");
     // head above rail by the penalty gap F/k_p at the start
     assert!((first[4] - first[5] - first[2] / 50e3).abs() < 1e-9);
-    assert_eq!(csv.lines().count(), 15_067, "header + 15 066 records");
+    // from x = 9 m to the last support at 362 m at 130 km/h: 353 m / (36.11 m/s) / 0.5 ms
+    // = 19 551 steps, so records 0..=19 551
+    assert_eq!(csv.lines().count(), 19_553, "header + 19 552 records");
     for f in ["contact_force.svg", "static_profile.svg"] {
         let s = std::fs::read_to_string(dir.join(f)).unwrap();
         assert!(

@@ -40,9 +40,10 @@ pub enum Solver {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopAt {
-    /// When the contact point leaves the window: nothing later changes the raw indicators.
+    /// When the contact point leaves the window: nothing later changes the raw indicators; the
+    /// filtered ones shift slightly (the backward filter pass starts at the window end).
     WindowEnd,
-    /// When the contact point reaches the last support.
+    /// When the contact point reaches the last support (MODEL.md's procedure, the reference).
     LastSupport,
 }
 
@@ -70,7 +71,7 @@ pub struct RunSettings {
     pub solver: Solver,
     /// Highest rail eigenfrequency kept by the modal solver [Hz], > 0. Default 150.
     pub modal_cutoff_hz: f64,
-    /// Where the run ends. Default `window-end`.
+    /// Where the run ends. Default `last-support`.
     pub stop_at: StopAt,
 }
 
@@ -86,7 +87,7 @@ impl Default for RunSettings {
             hht_alpha: -0.05,
             solver: Solver::Modal,
             modal_cutoff_hz: 150.0,
-            stop_at: StopAt::WindowEnd,
+            stop_at: StopAt::LastSupport,
         }
     }
 }

@@ -4,6 +4,8 @@
 //! lose contact. Per σ: the first 20 samples, plus up to 5 samples whose affine prediction loses
 //! contact anywhere and up to 3 that lose it inside the window (scanning all 10 000 samples at
 //! 10 and 25 mm, 3000 below): these go through the snapshot-resumed direct fallback.
+//! Samples whose prediction loses contact only after the window end plus the filter's settle
+//! distance (the nominal run does, in the last end span) stay with the prediction.
 //! Goal: every indicator of every sample equal to the direct nonlinear simulation from the start
 //! within 1e-6 N (raw and filtered), and the same contact-loss classification.
 
@@ -22,6 +24,13 @@ fn surrogate_indicators_equal_direct_simulation() {
     let mut work = vec![0.0; sim.steps + 1];
     let mut direct_seen = 0;
     let mut window_losses = 0;
+    // The nominal run loses contact in the last end span (rising to the +20 mm end support),
+    // beyond the window end plus the filter's settle distance: every sample below is taken
+    // from the prediction there, so the settle bound itself is checked against direct runs.
+    sur.predict(&vec![0.0; nk], &mut work);
+    let rel = sur.relevant_records();
+    assert!(rel < work.len() && work[rel..].iter().any(|&f| f <= 0.0));
+    assert!(work[..rel].iter().all(|&f| f > 0.0));
     for sigma_mm in [0.0, 1.0, 3.5, 10.0, 25.0] {
         let s = sigma_mm * 1e-3;
         let mut ids: Vec<u64> = (0..20).collect();
@@ -36,7 +45,7 @@ fn surrogate_indicators_equal_direct_simulation() {
             }
             let d: Vec<f64> = draw(i).iter().map(|z| z * s).collect();
             sur.predict(&d, &mut work);
-            if work.iter().any(|&f| f <= 0.0) && anywhere.len() < 5 {
+            if work[..sur.relevant_records()].iter().any(|&f| f <= 0.0) && anywhere.len() < 5 {
                 anywhere.push(i);
             }
             if work[win.clone()].iter().any(|&f| f <= 0.0) && in_window.len() < 3 {

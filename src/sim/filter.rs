@@ -16,6 +16,45 @@ pub struct Iir {
     pub a: Vec<f64>,
 }
 
+impl Iir {
+    /// Samples after which a change of the input can no longer reach the zero-phase output:
+    /// the smallest m with ‖h‖₁ · Σ_{n ≥ m} |h[n]| ≤ `eps`, h the impulse response of
+    /// (b, a), computed over `horizon` samples. A change Δ of the input at sample r moves the
+    /// forward–backward output at sample q ≤ r − m by at most about `eps` · max|Δ| (plus the
+    /// same bound for the odd padding at the series end). Returns `None` when h has not decayed
+    /// within the first half of the horizon (unstable or very slow filter): then every sample
+    /// matters.
+    pub fn settle_samples(&self, eps: f64, horizon: usize) -> Option<usize> {
+        let a0 = self.a.first().copied().unwrap_or(1.0);
+        let n = self.a.len().max(self.b.len()).max(1);
+        let mut a: Vec<f64> = self.a.iter().map(|v| v / a0).collect();
+        let mut b: Vec<f64> = self.b.iter().map(|v| v / a0).collect();
+        a.resize(n, 0.0);
+        b.resize(n, 0.0);
+        if a.is_empty() {
+            a.push(1.0);
+        }
+        let mut z = vec![0.0; n.saturating_sub(1).max(1)];
+        let h: Vec<f64> = (0..horizon)
+            .map(|k| df2t_step(&b, &a, &mut z, if k == 0 { 1.0 } else { 0.0 }))
+            .collect();
+        if h.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let l1: f64 = h.iter().map(|v| v.abs()).sum();
+        let mut tail = 0.0;
+        let mut m = horizon;
+        for k in (0..horizon).rev() {
+            tail += h[k].abs();
+            if l1 * tail > eps {
+                break;
+            }
+            m = k;
+        }
+        (m <= horizon / 2).then_some(m)
+    }
+}
+
 /// Minimal complex number for the zpk design path.
 #[derive(Debug, Clone, Copy)]
 struct Cx(f64, f64);
@@ -243,6 +282,32 @@ fn edge(ntaps: usize, len: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The paper filter (4th order, 20 Hz at 2 kHz) settles: its slowest pole pair decays as
+    /// exp(−ωc·sin(π/8)·t) = exp(−48.1 t), so 1e-15 is reached near 0.7 s (1400 samples); the
+    /// bound must land in that range. A 100 N change of the input m samples after sample 3000
+    /// must then move the output up to sample 3000 by no more than the round-off floor of the
+    /// (b, a) recursion, measured at 1.5e-9 N on 100 N signals (the same as for a change 2m
+    /// later, so it is not filter reach); tolerance 1e-8 N. A change m/4 after must reach it
+    /// (measured 3e-3 N), so the test can fail.
+    #[test]
+    fn settle_samples_bounds_the_reach_of_later_input() {
+        let f = butter_lowpass(4, 20.0, 2000.0).unwrap();
+        let m = f.settle_samples(1e-15, 20_000).unwrap();
+        assert!((1000..2500).contains(&m), "settle {m} samples");
+        let x: Vec<f64> = (0..6000).map(|k| 100.0 + (k as f64 * 0.01).sin()).collect();
+        let fx = filtfilt(&f, &x);
+        let reach = |d: usize| {
+            let mut y = x.clone();
+            for v in &mut y[3000 + d..] {
+                *v -= 100.0;
+            }
+            let fy = filtfilt(&f, &y);
+            (0..3000).map(|k| (fx[k] - fy[k]).abs()).fold(0.0, f64::max)
+        };
+        assert!(reach(m) < 1e-8, "reach {:e} N", reach(m));
+        assert!(reach(m / 4) > 1e-4, "reach {:e} N", reach(m / 4));
+    }
 
     /// scipy 1.17.1 / numpy 2.4.6 output, printed with repr: butter(4, 20, fs=2000)
     /// and butter(2, 100, fs=1000); filtfilt of signal(200) at indices 0, 20, .., 180,

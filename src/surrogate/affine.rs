@@ -50,6 +50,10 @@ pub struct AffineSurrogate<'a> {
     /// Supports that receive offsets (all but the two ends).
     free: Vec<usize>,
     records: usize,
+    /// Records that can move the window indicators: up to the window end plus the filter's
+    /// settle distance ([`FILTER_REACH_EPS`]); a predicted loss at or after it does not send a
+    /// sample to direct simulation.
+    relevant: usize,
     /// Nominal (bilateral) force at every record [N].
     f_nom: Vec<f64>,
     /// Sensitivities [N/m], layout `[record][k]` over the free supports.
@@ -122,6 +126,10 @@ impl Moments {
 /// Records between stored states for the direct fallback.
 const SNAPSHOT_EVERY: usize = 200;
 
+/// Bound on how far a change of the force after the settle distance may move a filtered window
+/// value, per newton of change (below the round-off of the filter itself, ~1e-11 relative).
+pub const FILTER_REACH_EPS: f64 = 1e-15;
+
 impl<'a> AffineSurrogate<'a> {
     /// Runs the nominal and sensitivity lanes of `sim` and stores the map.
     pub fn build(sim: &'a Simulator) -> Self {
@@ -176,10 +184,15 @@ impl<'a> AffineSurrogate<'a> {
                 gf[w * nk + k] = out[r];
             }
         }
+        let relevant = sim
+            .filter
+            .settle_samples(FILTER_REACH_EPS, records)
+            .map_or(records, |m| (win.end + m).min(records));
         Self {
             sim,
             free,
             records,
+            relevant,
             f_nom,
             g,
             ff_nom,
@@ -194,6 +207,12 @@ impl<'a> AffineSurrogate<'a> {
         self.free.len()
     }
 
+    /// Records 0..n whose predicted contact decides between prediction and direct simulation
+    /// (window end plus the filter's settle distance, at most every record).
+    pub fn relevant_records(&self) -> usize {
+        self.relevant
+    }
+
     /// Predicted force at every record for offsets `d` of the free supports [m].
     pub fn predict(&self, d: &[f64], out: &mut [f64]) {
         let nk = self.free.len();
@@ -204,7 +223,8 @@ impl<'a> AffineSurrogate<'a> {
     }
 
     /// Indicators of one sample with offsets `d` of the free supports [m]: from the prediction
-    /// when it keeps contact at every record, else by direct simulation from the last stored
+    /// when it keeps contact at every relevant record (from the start to the window end plus
+    /// the filter's settle distance), else by direct simulation from the last stored
     /// state before the first predicted loss.
     pub fn evaluate(&self, d: &[f64]) -> SampleResult {
         self.evaluate_batch(&[d.to_vec()]).remove(0)
@@ -225,13 +245,13 @@ impl<'a> AffineSurrogate<'a> {
             }
         }
         let win = self.sim.window_steps.clone();
-        // Raw force over all records: first non-positive record and window moments.
+        // Raw force over the relevant records: first non-positive record and window moments.
         let shift = self.f_nom[win.clone()].iter().sum::<f64>() / win.len() as f64;
         let mut raw = vec![Moments::new(); nb];
         let mut first_loss = vec![usize::MAX; nb];
         let mut row = vec![0.0; nb];
         let lf = self.sim.loss_from();
-        for r in 0..self.records {
+        for r in 0..self.relevant {
             affine_row(
                 self.f_nom[r],
                 &self.g[r * nk..(r + 1) * nk],

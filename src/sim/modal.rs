@@ -187,6 +187,27 @@ impl RailLanes for ModalLanes<'_> {
         let c = self.d.c;
         let op = 1.0 + c.alpha;
         let r = self.r;
+        if r == 1 {
+            // one lane: zipped iterators, no per-mode slicing (the simulate hot path)
+            let f0 = f[0];
+            for ((((h, &pj), &y), q), (v, a)) in self
+                .d
+                .h
+                .iter()
+                .zip(&self.phi_new)
+                .zip(&self.y)
+                .zip(self.q.iter_mut())
+                .zip(self.v.iter_mut().zip(self.a.iter_mut()))
+            {
+                let qn = y + f0 * (op * pj * h[3]); // same rounding as the lane path
+                let (an, vn) = c.update(qn - *q, *v, *a);
+                *q = qn;
+                *v = vn;
+                *a = an;
+            }
+            std::mem::swap(&mut self.phi_prev, &mut self.phi_new);
+            return;
+        }
         for j in 0..self.d.basis.modes {
             let g = op * self.phi_new[j] * self.d.h[j][3];
             let span = j * r..(j + 1) * r;

@@ -176,9 +176,26 @@ impl Simulator {
         })
     }
 
-    /// First record that can count as contact loss: 1 for the `ramp` start (its record 0 is the
-    /// head touching at zero force, not a loss), 0 otherwise.
+    /// First record that counts for `loss_any` (contact lost anywhere before the window end):
+    /// 0 for the `static-contact` start; for the `ramp` start the first record at or after the
+    /// end of the ramp (t ≥ `ramp_s`). During the ramp the force starts at zero by construction
+    /// and the uplift is below F0, so a loss there belongs to the start procedure, not to the
+    /// section (on the paper case at 130 km/h the head leaves the rail at x = 10.9–16.0 m, with
+    /// less than 20 N of uplift). Losses inside the window always count.
     pub fn loss_from(&self) -> usize {
+        match self.settings.run.start {
+            StartProcedure::Ramp => {
+                let n = (self.settings.run.ramp_s / self.dt - 1e-9).ceil().max(0.0) as usize;
+                n.min(self.steps)
+            }
+            StartProcedure::StaticContact => 0,
+        }
+    }
+
+    /// First record whose force comes out of the contact law (where max(0, ·) can act):
+    /// 1 for the `ramp` start, whose record 0 is set to zero force, 0 otherwise. The surrogate
+    /// trusts its prediction only while it stays positive from here on.
+    pub fn law_from(&self) -> usize {
         match self.settings.run.start {
             StartProcedure::Ramp => 1,
             StartProcedure::StaticContact => 0,

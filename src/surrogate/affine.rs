@@ -250,7 +250,7 @@ impl<'a> AffineSurrogate<'a> {
         let mut raw = vec![Moments::new(); nb];
         let mut first_loss = vec![usize::MAX; nb];
         let mut row = vec![0.0; nb];
-        let lf = self.sim.loss_from();
+        let lf = self.sim.law_from();
         for r in 0..self.relevant {
             affine_row(
                 self.f_nom[r],

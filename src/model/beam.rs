@@ -204,6 +204,46 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        /// Over random sections and lengths (φ from ~1e-4 to ~1e3, shear-dominated elements
+        /// included): K symmetric, positive semi-definite on a strain mode, rigid modes
+        /// strain-free, closed form = quadrature, M symmetric with the right total mass.
+        /// Tolerances: rounding of sums of 16 terms, 1e-12 of the largest entry (1e-9 for the
+        /// rigid-mode energy, whose terms cancel by up to L² · max|K|).
+        #[test]
+        fn element_matrices_hold_for_any_section(
+            ei in 1e2f64..1e7,
+            kga in 1e5f64..1e9,
+            rho_a in 1.0f64..50.0,
+            rho_i in 0.0f64..1e-2,
+            l in 0.02f64..2.0,
+        ) {
+            let p = BeamProps { ei, kga, rho_a, rho_i };
+            let k = stiffness(&p, l);
+            let kq = stiffness_by_quadrature(&p, l);
+            let m = mass(&p, l);
+            let ks = k.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            let ms = m.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            for r in 0..4 {
+                for c in 0..4 {
+                    proptest::prop_assert!((k[r * 4 + c] - k[c * 4 + r]).abs() <= 1e-12 * ks);
+                    proptest::prop_assert!((m[r * 4 + c] - m[c * 4 + r]).abs() <= 1e-12 * ms);
+                    proptest::prop_assert!((k[r * 4 + c] - kq[r * 4 + c]).abs() <= 1e-10 * ks);
+                }
+            }
+            let quad = |a: &[f64; 16], v: [f64; 4]| -> f64 {
+                (0..16).map(|i| v[i / 4] * a[i] * v[i % 4]).sum()
+            };
+            for mode in [[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, l, 1.0]] {
+                proptest::prop_assert!(quad(&k, mode).abs() <= 1e-9 * ks * (1.0 + l * l));
+            }
+            // a bending mode (equal and opposite end rotations) stores energy
+            proptest::prop_assert!(quad(&k, [0.0, 1.0, 0.0, -1.0]) > 0.0);
+            // translation: kinetic energy ½ v·M·v with v = 1 is ½ ρA L
+            approx::assert_relative_eq!(quad(&m, [1.0, 0.0, 1.0, 0.0]), rho_a * l, max_relative = 1e-12);
+        }
+    }
+
     #[test]
     fn euler_bernoulli_mass_limit() {
         // φ → 0 and ρI = 0: the classical consistent mass ρAL/420 [156 22L 54 −13L; …].

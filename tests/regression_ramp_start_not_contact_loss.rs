@@ -53,3 +53,34 @@ fn ramp_start_zero_force_records_are_not_a_contact_loss() {
         assert_eq!(a.indicators.contact_loss, b.contact_loss, "{name}");
     }
 }
+
+/// Regression (found in review): with the ramp start and a window that begins at the start
+/// position, record 0 (0 N by construction) counted as a window contact loss on the direct path
+/// but not on the surrogate path, and a window loss could leave `loss_any` false.
+/// Setup: ramp start at 40 km/h, window 9–57 m starting at x_start = 9 m, nominal offsets.
+/// Goal: the window starts at record 0, which is 0 N; the surrogate and direct simulation agree
+/// on every indicator (1e-6 N) and on both loss flags, and a window loss implies `loss_any`.
+#[test]
+fn ramp_start_window_at_start_position_counts_record_0_on_neither_path() {
+    let mut s = ModelSettings::default();
+    s.run.start = StartProcedure::Ramp;
+    s.run.speed_kmh = 40.0;
+    s.run.x_start_m = Some(9.0);
+    s.window.start_m = Some(9.0);
+    s.window.end_m = Some(57.0);
+    let sim = Simulator::new(&s).unwrap();
+    assert_eq!(sim.window_steps.start, 0);
+    let sur = AffineSurrogate::build(&sim);
+    let nk = sur.free_supports();
+    let d = vec![0.0; nk];
+    let t = sim.simulate_offsets(&vec![0.0; sim.supports()]);
+    assert_eq!(t.force[0], 0.0);
+    let (a, b) = (sur.evaluate(&d).indicators, sur.direct(&d));
+    for (x, y) in a.forces().iter().zip(b.forces()) {
+        assert!((x - y).abs() < 1e-6, "{x} vs {y} N");
+    }
+    assert_eq!(a.contact_loss, b.contact_loss);
+    assert_eq!(a.loss_any, b.loss_any);
+    assert_eq!(a.loss_time_fraction, b.loss_time_fraction);
+    assert!(!b.contact_loss || b.loss_any);
+}

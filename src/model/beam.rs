@@ -205,7 +205,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        /// Over random sections and lengths (φ from ~1e-4 to ~1e3, shear-dominated elements
+        /// Over random sections and lengths (φ from ~3e-7 to ~3e6, shear-dominated elements
         /// included): K symmetric, positive semi-definite on a strain mode, rigid modes
         /// strain-free, closed form = quadrature, M symmetric with the right total mass.
         /// Tolerances: rounding of sums of 16 terms, 1e-12 of the largest entry (1e-9 for the

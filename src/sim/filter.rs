@@ -29,11 +29,11 @@ impl Iir {
         let n = self.a.len().max(self.b.len()).max(1);
         let mut a: Vec<f64> = self.a.iter().map(|v| v / a0).collect();
         let mut b: Vec<f64> = self.b.iter().map(|v| v / a0).collect();
+        if a.is_empty() {
+            a.push(1.0); // an empty `a` counts as [1]
+        }
         a.resize(n, 0.0);
         b.resize(n, 0.0);
-        if a.is_empty() {
-            a.push(1.0);
-        }
         let mut z = vec![0.0; n.saturating_sub(1).max(1)];
         let h: Vec<f64> = (0..horizon)
             .map(|k| df2t_step(&b, &a, &mut z, if k == 0 { 1.0 } else { 0.0 }))

@@ -98,24 +98,37 @@ impl Indicators {
     }
 }
 
+/// Which records can count as contact loss.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LossScope {
+    /// First record whose force comes out of the contact law (1 for the ramp start, whose
+    /// record 0 is set to zero force by construction): earlier records never count.
+    pub law_from: usize,
+    /// First record that counts for `loss_any`; the window start where that is earlier, so a
+    /// loss in the window is always also a loss anywhere.
+    pub any_from: usize,
+}
+
 /// Indicators from the raw force of records 0..=last (`force`) and its filtered version.
-/// Records before `loss_from` never count as contact loss (the ramp start begins touching at
-/// zero force).
 pub fn from_series(
     force: &[f64],
     filtered: &[f64],
     window: std::ops::Range<usize>,
-    loss_from: usize,
+    scope: LossScope,
 ) -> Indicators {
     let w = &force[window.clone()];
-    let lost = w.iter().filter(|&&f| f <= 0.0).count();
+    let counted = window.start.max(scope.law_from).min(window.end)..window.end;
+    let lost = force[counted].iter().filter(|&&f| f <= 0.0).count();
+    let any = scope
+        .any_from
+        .min(window.start)
+        .max(scope.law_from)
+        .min(window.end)..window.end;
     Indicators::from_moments(
         moments(w),
         moments(&filtered[window.clone()]),
         lost as f64 / w.len() as f64,
-        force[loss_from.min(window.end)..window.end]
-            .iter()
-            .any(|&f| f <= 0.0),
+        force[any].iter().any(|&f| f <= 0.0),
     )
 }
 
@@ -123,12 +136,12 @@ pub fn from_series(
 pub fn compute(
     force: &[f64],
     window: std::ops::Range<usize>,
-    loss_from: usize,
+    scope: LossScope,
     filter: &Iir,
 ) -> Indicators {
     let mut out = vec![0.0; force.len()];
     FiltFiltWorkspace::new(filter, force.len()).apply(force, &mut out);
-    from_series(force, &out, window, loss_from)
+    from_series(force, &out, window, scope)
 }
 
 #[cfg(test)]
@@ -145,14 +158,30 @@ mod tests {
     #[test]
     fn loss_counted_in_window_only() {
         let f = [0.0, 5.0, 0.0, 6.0, 7.0, 0.0];
-        let i = from_series(&f, &f, 1..5, 0);
+        let all = LossScope {
+            law_from: 0,
+            any_from: 0,
+        };
+        let i = from_series(&f, &f, 1..5, all);
         assert!(i.contact_loss);
         assert!((i.loss_time_fraction - 0.25).abs() < 1e-15);
         assert!(i.loss_any);
-        let j = from_series(&f, &f, 3..5, 0);
+        let j = from_series(&f, &f, 3..5, all);
         assert!(!j.contact_loss && j.loss_any);
         // a ramp start touches at zero force at record 0: not a loss
-        let k = from_series(&[0.0, 5.0, 6.0], &[0.0, 5.0, 6.0], 1..3, 1);
+        let ramp = LossScope {
+            law_from: 1,
+            any_from: 2,
+        };
+        let g = [0.0, 5.0, 6.0];
+        let k = from_series(&g, &g, 1..3, ramp);
         assert!(!k.loss_any);
+        // a window that starts at record 0 of a ramp start: record 0 is not a loss either
+        let k = from_series(&g, &g, 0..3, ramp);
+        assert!(!k.contact_loss && k.loss_time_fraction == 0.0 && !k.loss_any);
+        // a loss in the window counts for loss_any even before any_from
+        let h = [0.0, 0.0, 6.0];
+        let k = from_series(&h, &h, 0..3, ramp);
+        assert!(k.contact_loss && k.loss_any);
     }
 }

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::SimError;
 use super::banded::BandedData;
 use super::filter::{Iir, butter_lowpass};
-use super::indicators::{self, Indicators};
+use super::indicators::{self, Indicators, LossScope};
 use super::modal::ModalData;
 use super::newmark::Coeffs;
 use super::pantograph::PanStep;
@@ -181,12 +181,12 @@ impl Simulator {
     /// end of the ramp (t ≥ `ramp_s`). During the ramp the force starts at zero by construction
     /// and the uplift is below F0, so a loss there belongs to the start procedure, not to the
     /// section (on the paper case at 130 km/h the head leaves the rail at x = 10.9–16.0 m, with
-    /// less than 20 N of uplift). Losses inside the window always count.
+    /// less than 20 N of uplift). Losses inside the window always count (see [`loss_scope`](Self::loss_scope)).
     pub fn loss_from(&self) -> usize {
         match self.settings.run.start {
             StartProcedure::Ramp => {
                 let n = (self.settings.run.ramp_s / self.dt - 1e-9).ceil().max(0.0) as usize;
-                n.min(self.steps)
+                n.clamp(self.law_from(), self.steps.max(self.law_from()))
             }
             StartProcedure::StaticContact => 0,
         }
@@ -202,19 +202,33 @@ impl Simulator {
         }
     }
 
+    /// Records that can count as contact loss: from [`law_from`](Self::law_from) on, and for
+    /// `loss_any` from [`loss_from`](Self::loss_from) or the window start, whichever is first.
+    pub fn loss_scope(&self) -> LossScope {
+        LossScope {
+            law_from: self.law_from(),
+            any_from: self.loss_from(),
+        }
+    }
+
     /// Window indicators of a raw force series of records 0..=steps, filtering it.
     pub fn indicators(&self, force: &[f64]) -> Indicators {
         indicators::compute(
             force,
             self.window_steps.clone(),
-            self.loss_from(),
+            self.loss_scope(),
             &self.filter,
         )
     }
 
     /// Window indicators of a raw force series and its filtered version.
     pub fn indicators_filtered(&self, force: &[f64], filtered: &[f64]) -> Indicators {
-        indicators::from_series(force, filtered, self.window_steps.clone(), self.loss_from())
+        indicators::from_series(
+            force,
+            filtered,
+            self.window_steps.clone(),
+            self.loss_scope(),
+        )
     }
 
     /// Number of supports.

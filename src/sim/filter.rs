@@ -17,6 +17,21 @@ pub struct Iir {
 }
 
 impl Iir {
+    /// (b, a) divided by a[0] and padded with zeros to a common length ≥ 1, as scipy's
+    /// lfilter uses them (an empty `a` counts as [1], an empty `b` as [0]).
+    fn normalized(&self) -> (Vec<f64>, Vec<f64>) {
+        let n = self.a.len().max(self.b.len()).max(1);
+        let a0 = self.a.first().copied().unwrap_or(1.0);
+        let mut a: Vec<f64> = self.a.iter().map(|v| v / a0).collect();
+        let mut b: Vec<f64> = self.b.iter().map(|v| v / a0).collect();
+        if a.is_empty() {
+            a.push(1.0);
+        }
+        a.resize(n, 0.0);
+        b.resize(n, 0.0);
+        (b, a)
+    }
+
     /// Samples after which a change of the input can no longer reach the zero-phase output:
     /// the smallest m with ‖h‖₁ · Σ_{n ≥ m} |h[n]| ≤ `eps`, h the impulse response of
     /// (b, a), computed over `horizon` samples. A change Δ of the input at sample r moves the
@@ -25,16 +40,8 @@ impl Iir {
     /// within the first half of the horizon (unstable or very slow filter): then every sample
     /// matters.
     pub fn settle_samples(&self, eps: f64, horizon: usize) -> Option<usize> {
-        let a0 = self.a.first().copied().unwrap_or(1.0);
-        let n = self.a.len().max(self.b.len()).max(1);
-        let mut a: Vec<f64> = self.a.iter().map(|v| v / a0).collect();
-        let mut b: Vec<f64> = self.b.iter().map(|v| v / a0).collect();
-        if a.is_empty() {
-            a.push(1.0); // an empty `a` counts as [1]
-        }
-        a.resize(n, 0.0);
-        b.resize(n, 0.0);
-        let mut z = vec![0.0; n.saturating_sub(1).max(1)];
+        let (b, a) = self.normalized();
+        let mut z = vec![0.0; (b.len() - 1).max(1)];
         let h: Vec<f64> = (0..horizon)
             .map(|k| df2t_step(&b, &a, &mut z, if k == 0 { 1.0 } else { 0.0 }))
             .collect();
@@ -223,15 +230,8 @@ pub struct FiltFiltWorkspace {
 impl FiltFiltWorkspace {
     /// Normalises coefficients, computes `lfilter_zi`, sizes buffers for `len`.
     pub fn new(f: &Iir, len: usize) -> Self {
-        let n = f.a.len().max(f.b.len()).max(1);
-        let a0 = f.a.first().copied().unwrap_or(1.0);
-        let mut a: Vec<f64> = f.a.iter().map(|v| v / a0).collect();
-        let mut b: Vec<f64> = f.b.iter().map(|v| v / a0).collect();
-        if a.is_empty() {
-            a.push(1.0);
-        }
-        a.resize(n, 0.0);
-        b.resize(n, 0.0);
+        let (b, a) = f.normalized();
+        let n = b.len();
         let zi = lfilter_zi(&b, &a);
         let (z, ext) = (vec![0.0; n - 1], Vec::with_capacity(len + 2 * edge(n, len)));
         FiltFiltWorkspace { b, a, zi, z, ext }

@@ -13,6 +13,7 @@ pub struct BandedData {
     m: SymBand,
     k: SymBand,
     k_factor: BandLdlt,
+    m_factor: BandLdlt,
     a_factor: BandLdlt,
     rayleigh: (f64, f64),
     c: Coeffs,
@@ -33,6 +34,7 @@ impl BandedData {
             k_factor: rail.k.ldlt().ok_or(ModelError::Singular {
                 what: "rail stiffness",
             })?,
+            m_factor: rail.m.ldlt().ok_or(ModelError::Singular { what: "mass" })?,
             a_factor: a.ldlt().ok_or(ModelError::Singular { what: "effective" })?,
             rayleigh: rail.rayleigh,
             c,
@@ -127,6 +129,40 @@ impl RailLanes for BandedLanes<'_> {
         for i in 0..self.n {
             for l in 0..r {
                 self.u[i * r + l] = f[l] * self.w[i];
+            }
+        }
+    }
+    fn set_moving(
+        &mut self,
+        lo: &ContactShape,
+        f_lo: &[f64],
+        hi: &ContactShape,
+        f_hi: &[f64],
+        dt: f64,
+    ) {
+        let n = self.n;
+        let unit = |cs: &ContactShape| {
+            let mut b = vec![0.0; n];
+            for k in 0..4 {
+                b[cs.dof + k] = cs.n[k];
+            }
+            b
+        };
+        let (b_lo, b_hi) = (unit(lo), unit(hi));
+        let (mut k_lo, mut k_hi, mut m_lo, mut m_hi) = (b_lo.clone(), b_hi.clone(), b_lo, b_hi);
+        self.d.k_factor.solve_in_place(&mut k_lo);
+        self.d.k_factor.solve_in_place(&mut k_hi);
+        self.d.m_factor.solve_in_place(&mut m_lo);
+        self.d.m_factor.solve_in_place(&mut m_hi);
+        let (ra, rb) = self.d.rayleigh;
+        let r = self.r;
+        for i in 0..n {
+            for l in 0..r {
+                // u = f K⁻¹b(x); v = Δu / Δt; a = −M⁻¹C v = −α v − β M⁻¹ K v, K v = Δ(f b) / Δt
+                let v = (f_hi[l] * k_hi[i] - f_lo[l] * k_lo[i]) / dt;
+                let mkv = (f_hi[l] * m_hi[i] - f_lo[l] * m_lo[i]) / dt;
+                self.v[i * r + l] = v;
+                self.a[i * r + l] = -ra * v - rb * mkv;
             }
         }
     }

@@ -21,6 +21,18 @@ pub(crate) trait RailLanes: Send {
     fn static_compliance(&self, cs: &ContactShape) -> f64;
     /// Sets the static deflection under forces `f` [N] (one per lane) at `cs`, at rest.
     fn set_static(&mut self, cs: &ContactShape, f: &[f64]);
+    /// Sets the velocity of the moving-load state, keeping the displacement: the static
+    /// deflection under forces `f_hi` at `hi` minus that under `f_lo` at `lo`, divided by the
+    /// time `dt` [s] the contact point takes from `lo` to `hi`; and the consistent acceleration
+    /// M a = −C v (the static part of the equation of motion is in balance).
+    fn set_moving(
+        &mut self,
+        lo: &ContactShape,
+        f_lo: &[f64],
+        hi: &ContactShape,
+        f_hi: &[f64],
+        dt: f64,
+    );
     /// Remembers the contact shape of the current (already computed) step.
     fn begin(&mut self, cs: &ContactShape);
     /// Free prediction of the next step with the previous step's forces `f_prev`; writes the

@@ -16,7 +16,9 @@ pub mod verify;
 
 pub use indicators::Indicators;
 pub use run::{ContactLaw, Snapshot, Trace};
-pub use settings::{Integrator, RunSettings, Solver, StartProcedure, StopAt, WindowSettings};
+pub use settings::{
+    InitialVelocity, Integrator, RunSettings, Solver, StartProcedure, StopAt, WindowSettings,
+};
 pub use system::{ModelSettings, Simulator};
 
 /// Errors of the simulation layer.

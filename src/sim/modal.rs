@@ -14,12 +14,19 @@ pub struct ModalData {
     pub basis: ModalBasis,
     /// Per mode: history coefficients (h_u, h_v, h_a) and 1/A.
     h: Vec<[f64; 4]>,
+    /// Per mode: modal damping α_R + β_R ω² [1/s].
+    damp: Vec<f64>,
     c: Coeffs,
 }
 
 impl ModalData {
     /// Per-mode integration constants for Rayleigh damping (α_R, β_R).
     pub fn new(basis: ModalBasis, rayleigh: (f64, f64), c: Coeffs) -> Self {
+        let damp: Vec<f64> = basis
+            .omega2
+            .iter()
+            .map(|&w2| rayleigh.0 + rayleigh.1 * w2)
+            .collect();
         let h = basis
             .omega2
             .iter()
@@ -29,7 +36,7 @@ impl ModalData {
                 [hu, hv, ha, 1.0 / c.effective(1.0, damp, w2)]
             })
             .collect();
-        Self { basis, h, c }
+        Self { basis, h, damp, c }
     }
 
     fn shape_into(&self, cs: &ContactShape, out: &mut [f64]) {
@@ -125,6 +132,29 @@ impl RailLanes for ModalLanes<'_> {
         for (j, (p, w2)) in phi.iter().zip(&self.d.basis.omega2).enumerate() {
             for l in 0..r {
                 self.q[j * r + l] = f[l] * p / w2;
+            }
+        }
+    }
+    fn set_moving(
+        &mut self,
+        lo: &ContactShape,
+        f_lo: &[f64],
+        hi: &ContactShape,
+        f_hi: &[f64],
+        dt: f64,
+    ) {
+        let m = self.d.basis.modes;
+        let (mut p_lo, mut p_hi) = (vec![0.0; m], vec![0.0; m]);
+        self.d.shape_into(lo, &mut p_lo);
+        self.d.shape_into(hi, &mut p_hi);
+        let r = self.r;
+        for j in 0..m {
+            let w2 = self.d.basis.omega2[j];
+            for l in 0..r {
+                // q_j = f φ_j(x) / ω_j² in the static state
+                let v = (f_hi[l] * p_hi[j] - f_lo[l] * p_lo[j]) / (w2 * dt);
+                self.v[j * r + l] = v;
+                self.a[j * r + l] = -self.d.damp[j] * v;
             }
         }
     }

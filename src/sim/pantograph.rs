@@ -62,6 +62,17 @@ impl<'a> PanLanes<'a> {
         self.a[3 * lane..3 * lane + 3].fill(0.0);
     }
 
+    /// Velocity of the moving-load state of lane `lane`, keeping the static displacement: the
+    /// contact force changes at `fdot` [N/s], so ż = K⁻¹(−ḟ, 0, 0); and the consistent
+    /// acceleration M a = −C ż (the static forces balance).
+    pub fn set_moving(&mut self, lane: usize, fdot: f64) {
+        let v = mul3(&self.s.inv_k, &[-fdot, 0.0, 0.0]);
+        let cv = mul3(&self.s.p.c, &v);
+        let a = mul3(&self.s.inv_m, &[-cv[0], -cv[1], -cv[2]]);
+        self.v[3 * lane..3 * lane + 3].copy_from_slice(&v);
+        self.a[3 * lane..3 * lane + 3].copy_from_slice(&a);
+    }
+
     /// Head at height `h`, stage springs at their rest length (preload `pre` released), at rest,
     /// no uplift nor contact force (ramp start).
     pub fn set_touching(&mut self, lane: usize, h: f64, pre: f64) {

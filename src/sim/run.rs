@@ -11,8 +11,9 @@ use super::banded::BandedLanes;
 use super::lanes::RailLanes;
 use super::modal::ModalLanes;
 use super::pantograph::PanLanes;
-use super::settings::StartProcedure;
+use super::settings::{InitialVelocity, StartProcedure};
 use super::system::{Backend, Simulator};
+use crate::model::ContactShape;
 
 /// How the contact force follows from the gap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -123,8 +124,7 @@ impl Simulator {
         let mut u_prev = vec![0.0; r];
         let mut d0 = vec![0.0; r];
         let mut fnew = vec![0.0; r];
-        let ws = |n: usize, l: usize| -> f64 {
-            let cs = &self.shapes[n];
+        let ws = |cs: &ContactShape, l: usize| -> f64 {
             (0..4)
                 .map(|k| cs.n[k] * inp.profile[(cs.dof + k) * r + l])
                 .sum()
@@ -174,10 +174,13 @@ impl Simulator {
             None => match self.settings.run.start {
                 StartProcedure::StaticContact => {
                     let cr = rail.static_compliance(cs0);
+                    let mut head0 = vec![0.0; r];
+                    let mut cp = 0.0;
                     for l in 0..r {
                         let u = self.uplift_at(0.0) * inp.uplift[l];
-                        let (p0, cp) = pan.static_head(u, pre * inp.uplift[l]);
-                        let w = ws(0, l);
+                        let (p0, c) = pan.static_head(u, pre * inp.uplift[l]);
+                        (head0[l], cp) = (p0, c);
+                        let w = ws(cs0, l);
                         fnew[l] = law(p0 - w, cr + cp);
                         pan.set_static(l, u, pre * inp.uplift[l], fnew[l]);
                         u_prev[l] = u;
@@ -186,12 +189,34 @@ impl Simulator {
                         trace.rail.push(w + cr * fnew[l]);
                     }
                     rail.set_static(cs0, &fnew);
+                    if self.settings.run.initial_velocity == InitialVelocity::MovingLoad {
+                        // Central difference of the static state one step before and after
+                        // x_start. A lane in contact (or bilateral) follows the unclamped
+                        // static force, so the penalty start of a sample in contact equals
+                        // the affine combination of the bilateral lanes exactly; a penalty
+                        // lane out of contact keeps force 0 and its static state does not move.
+                        let (lo, hi, span_t) = &self.start_stencil;
+                        let (c_lo, c_hi) = (rail.static_compliance(lo), rail.static_compliance(hi));
+                        let mut f_lo = vec![0.0; r];
+                        let mut f_hi = vec![0.0; r];
+                        for l in 0..r {
+                            if inp.law == ContactLaw::Bilateral || fnew[l] > 0.0 {
+                                let stat = |cs: &ContactShape, c: f64| {
+                                    kp * (head0[l] - ws(cs, l)) / (1.0 + kp * (c + cp))
+                                };
+                                f_lo[l] = stat(lo, c_lo);
+                                f_hi[l] = stat(hi, c_hi);
+                            }
+                            pan.set_moving(l, (f_hi[l] - f_lo[l]) / span_t);
+                        }
+                        rail.set_moving(lo, &f_lo, hi, &f_hi, *span_t);
+                    }
                     f_prev.copy_from_slice(&fnew);
                 }
                 StartProcedure::Ramp => {
                     rail.set_rest();
                     for l in 0..r {
-                        let w = ws(0, l);
+                        let w = ws(cs0, l);
                         pan.set_touching(l, w, pre * inp.uplift[l]);
                         u_prev[l] = 0.0;
                         trace.force.push(0.0);
@@ -230,7 +255,7 @@ impl Simulator {
             for l in 0..r {
                 let ul = u1 * inp.uplift[l];
                 let p0 = pan.predict(l, ul, u_prev[l], f_prev[l], pre * inp.uplift[l]);
-                let w = ws(n + 1, l);
+                let w = ws(cs, l);
                 let f = law(p0 - w - d0[l], cr + cp + rho);
                 fnew[l] = f;
                 let head = pan.correct(l, f);

@@ -15,6 +15,19 @@ pub enum StartProcedure {
     Ramp,
 }
 
+/// Initial velocity of the `static-contact` start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialVelocity {
+    /// Every degree of freedom, rail and pantograph, starts with the velocity of the moving-load
+    /// state, v·∂u_s/∂x_c (u_s the static rail–pantograph equilibrium with the contact at x_c),
+    /// and the consistent acceleration: the start adds no transient of its own.
+    MovingLoad,
+    /// Everything starts at rest in the static equilibrium (the earlier procedure, for
+    /// comparison): the contact point then slides at once along a rail whose slope is not zero.
+    Rest,
+}
+
 /// Time integrator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -59,6 +72,14 @@ pub struct RunSettings {
     /// after the end spans (9 m in the paper case).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x_start_m: Option<f64>,
+    /// Initial velocity of the `static-contact` start (the `ramp` start always starts at rest).
+    /// Default `moving-load`.
+    pub initial_velocity: InitialVelocity,
+    /// Run-in distance after `x_start_m` [m], ≥ 0: `loss_any` judges contact losses only from
+    /// x_start + run_in to the window end (losses in the window always count). Default: one
+    /// regular span (`section.regular_span_m`; the longest span when `spans_m` is given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub run_in_m: Option<f64>,
     /// Duration of the uplift ramp of the `ramp` start [s], > 0. Default 1.
     pub ramp_s: f64,
     /// Time step [ms], in (0, 10]. Default 0.5.
@@ -81,6 +102,8 @@ impl Default for RunSettings {
             speed_kmh: 130.0,
             start: StartProcedure::StaticContact,
             x_start_m: None,
+            initial_velocity: InitialVelocity::MovingLoad,
+            run_in_m: None,
             ramp_s: 1.0,
             dt_ms: 0.5,
             integrator: Integrator::Newmark,
@@ -120,6 +143,11 @@ impl RunSettings {
             && !x.is_finite()
         {
             return Err(invalid("run.x_start_m", x, "must be finite"));
+        }
+        if let Some(x) = self.run_in_m
+            && !(x.is_finite() && x >= 0.0)
+        {
+            return Err(invalid("run.run_in_m", x, "must be a finite length ≥ 0 m"));
         }
         Ok(())
     }

@@ -74,6 +74,12 @@ pub struct Simulator {
     /// The low-pass filter of the indicators.
     pub filter: Iir,
     pub(crate) shapes: Vec<ContactShape>,
+    /// Contact shapes one step before and after x_start (clamped to the section) and the time
+    /// [s] between them: the central difference of the static state that gives the moving-load
+    /// initial velocity.
+    pub(crate) start_stencil: (ContactShape, ContactShape, f64),
+    /// Run-in after x_start [m] before which a loss does not count for `loss_any`.
+    pub run_in: f64,
     pub(crate) k_factor: BandLdlt,
     pub(crate) backend: Backend,
     pub(crate) pan: PanStep,
@@ -127,6 +133,20 @@ impl Simulator {
             hint = cs.element;
             shapes.push(cs);
         }
+        let h = speed * dt;
+        let (x_lo, x_hi) = ((x_start - h).max(0.0), (x_start + h).min(len));
+        let start_stencil = (
+            rail.contact_shape(x_lo, 0),
+            rail.contact_shape(x_hi, 0),
+            (x_hi - x_lo) / speed,
+        );
+        let run_in = match s.run.run_in_m {
+            Some(r) => r,
+            None => match &s.section.spans_m {
+                Some(sp) => sp.iter().copied().fold(0.0, f64::max),
+                None => s.section.regular_span_m,
+            },
+        };
         let xs = |n: usize| x_start + speed * dt * n as f64;
         let first = (0..=steps)
             .find(|&n| xs(n) >= window.0 - 1e-9)
@@ -169,6 +189,8 @@ impl Simulator {
             window_steps,
             filter,
             shapes,
+            start_stencil,
+            run_in,
             k_factor,
             backend,
             pan,
@@ -177,19 +199,26 @@ impl Simulator {
     }
 
     /// First record that counts for `loss_any` (contact lost anywhere before the window end):
-    /// 0 for the `static-contact` start; for the `ramp` start the first record at or after the
-    /// end of the ramp (t ≥ `ramp_s`). During the ramp the force starts at zero by construction
-    /// and the uplift is below F0, so a loss there belongs to the start procedure, not to the
-    /// section (on the paper case at 130 km/h the head leaves the rail at x = 10.9–16.0 m, with
-    /// less than 20 N of uplift). Losses inside the window always count (see [`loss_scope`](Self::loss_scope)).
+    /// the first record at or after x_start + `run.run_in_m` (default one regular span), and for
+    /// the `ramp` start not before the end of the ramp (t ≥ `ramp_s`). Losses before it belong
+    /// to the start procedure, not to the section: during the ramp the force starts at zero by
+    /// construction and the uplift is below F0 (on the paper case at 130 km/h the head leaves
+    /// the rail at x = 10.9–16.0 m, with less than 20 N of uplift). Losses inside the window
+    /// always count (see [`loss_scope`](Self::loss_scope)). A loss before this record that
+    /// changes the window response still sends a surrogate sample to direct simulation.
     pub fn loss_from(&self) -> usize {
-        match self.settings.run.start {
+        let run_in = (self.run_in / (self.speed * self.dt) - 1e-9)
+            .ceil()
+            .max(0.0) as usize;
+        let ramp = match self.settings.run.start {
             StartProcedure::Ramp => {
-                let n = (self.settings.run.ramp_s / self.dt - 1e-9).ceil().max(0.0) as usize;
-                n.clamp(self.law_from(), self.steps.max(self.law_from()))
+                (self.settings.run.ramp_s / self.dt - 1e-9).ceil().max(0.0) as usize
             }
             StartProcedure::StaticContact => 0,
-        }
+        };
+        run_in
+            .max(ramp)
+            .clamp(self.law_from(), self.steps.max(self.law_from()))
     }
 
     /// First record whose force comes out of the contact law (where max(0, ·) can act):

@@ -45,7 +45,7 @@ pub struct ModelSettings {
 #[derive(Debug, Clone)]
 pub(crate) enum Backend {
     Modal(ModalData),
-    Banded(BandedData),
+    Banded(Box<BandedData>),
 }
 
 /// A prepared simulator.
@@ -165,7 +165,7 @@ impl Simulator {
             what: "rail stiffness",
         })?;
         let backend = match s.run.solver {
-            Solver::Banded => Backend::Banded(BandedData::new(&rail, coeffs)?),
+            Solver::Banded => Backend::Banded(Box::new(BandedData::new(&rail, coeffs)?)),
             Solver::Modal => {
                 let basis = modal_basis(&rail.k, &rail.m, s.run.modal_cutoff_hz, rail.ndof())?;
                 Backend::Modal(ModalData::new(basis, rail.rayleigh, coeffs))

@@ -46,22 +46,22 @@ pub struct SampleResult {
 
 /// The affine map of one prepared simulator.
 pub struct AffineSurrogate<'a> {
-    sim: &'a Simulator,
+    pub(super) sim: &'a Simulator,
     /// Supports that receive offsets (all but the two ends).
-    free: Vec<usize>,
-    records: usize,
+    pub(super) free: Vec<usize>,
+    pub(super) records: usize,
     /// Records that can move the window indicators: up to the window end plus the filter's
     /// settle distance ([`FILTER_REACH_EPS`]); a predicted loss at or after it does not send a
     /// sample to direct simulation.
-    relevant: usize,
+    pub(super) relevant: usize,
     /// Nominal (bilateral) force at every record [N].
-    f_nom: Vec<f64>,
+    pub(super) f_nom: Vec<f64>,
     /// Sensitivities [N/m], layout `[record][k]` over the free supports.
-    g: Vec<f64>,
+    pub(super) g: Vec<f64>,
     /// Filtered nominal force over the window records [N].
-    ff_nom: Vec<f64>,
+    pub(super) ff_nom: Vec<f64>,
     /// Filtered sensitivities over the window records [N/m], `[w][k]`.
-    gf: Vec<f64>,
+    pub(super) gf: Vec<f64>,
     snapshots: Vec<Snapshot>,
     /// Wall time of the build [s].
     pub build_s: f64,
@@ -69,7 +69,7 @@ pub struct AffineSurrogate<'a> {
 
 /// out[b] = base + Σₖ g[k] · D[k][b] (D laid out `[k][b]`).
 #[inline]
-fn affine_row(base: f64, g: &[f64], dmat: &[f64], out: &mut [f64]) {
+pub(super) fn affine_row(base: f64, g: &[f64], dmat: &[f64], out: &mut [f64]) {
     let nb = out.len();
     out.iter_mut().for_each(|o| *o = base);
     for (k, &gk) in g.iter().enumerate() {

@@ -2,7 +2,9 @@
 //! Carlo of installation errors built on it. Pure: no files, no terminal.
 
 pub mod affine;
+pub mod directional;
 pub mod montecarlo;
 
 pub use affine::{AffineSurrogate, SampleMethod, SampleResult};
+pub use directional::{AffineMoments, Levels, Touches, WindowMoments};
 pub use montecarlo::{CaseResult, Method, run_case};

@@ -1,11 +1,17 @@
-//! Building blocks of the verification tests that need the rail alone, without pantograph:
-//! a constant force moving over the rail, and free vibration. They step the same banded rail
-//! code as the simulator.
+//! Building blocks of the verification tests that need one subsystem alone: the rail without
+//! pantograph (a constant force moving over the rail, free vibration), stepped with the same
+//! banded rail code as the simulator, and the pantograph without the FE rail (on a rigid rail of
+//! prescribed height, free vibration), stepped with the simulator's pantograph code
+//! ([`PanLanes`] predict/correct) and its contact law. Test support only: nothing in the
+//! production path calls them.
 
 use super::banded::{BandedData, BandedLanes};
 use super::lanes::RailLanes;
 use super::newmark::Coeffs;
-use crate::model::{ModelError, RailModel};
+use super::pantograph::{PanLanes, PanStep};
+use super::run::ContactLaw;
+use crate::model::pantograph::mul3;
+use crate::model::{ModelError, Pantograph, RailModel};
 
 /// Deflection history of DOF `probe` under a constant downward force `force` [N] moving at
 /// `speed` [m/s] from x = 0, rail initially at rest (gravity not applied). Records 0..=steps.
@@ -78,4 +84,118 @@ pub fn free_vibration_energy(
         out.push(energy(&st));
     }
     Ok(out)
+}
+
+/// Records 0..=steps of a pantograph run on a rigid rail.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidRailTrace {
+    /// Contact force [N] (positive when the head pushes the rail up).
+    pub force: Vec<f64>,
+    /// Pantograph displacements z₁ (head), z₂, z₃ (frame) [m], the simulator's coordinates.
+    pub z: Vec<[f64; 3]>,
+}
+
+/// One step of one pantograph lane against a rigid rail whose height at the new step is `w`:
+/// the free prediction, the contact law of `run.rs` with the head compliance alone (a rigid rail
+/// adds none: F = k_p max(0, g₀)/(1 + k_p c), or without max for [`ContactLaw::Bilateral`]), the
+/// correction. Returns the new contact force.
+fn rigid_step(
+    pan: &mut PanLanes,
+    kp: f64,
+    law: ContactLaw,
+    u: f64,
+    pre: f64,
+    f_prev: f64,
+    w: f64,
+) -> f64 {
+    let p0 = pan.predict(0, u, u, f_prev, pre);
+    let g0 = p0 - w;
+    let c = pan.compliance();
+    let f = match law {
+        ContactLaw::Penalty if g0 <= 0.0 => 0.0,
+        _ => kp * g0 / (1.0 + kp * c),
+    };
+    pan.correct(0, f);
+    f
+}
+
+/// The simulator's pantograph `p` (one lane) with its full uplift, stepped with `c` at step `dt`
+/// [s] against a rigid rail of prescribed height `rail(t)` [m] through the penalty contact of
+/// stiffness `kp` [N/m] (the physical, unilateral law). Starts like `static-contact`: static
+/// equilibrium of pantograph and contact at rail height `rail(0)`, at rest. Records 0..=steps.
+pub fn pantograph_on_rigid_rail(
+    p: &Pantograph,
+    c: Coeffs,
+    kp: f64,
+    dt: f64,
+    steps: usize,
+    rail: impl Fn(f64) -> f64,
+) -> RigidRailTrace {
+    let step = PanStep::new(p, c);
+    let mut pan = PanLanes::new(&step, 1);
+    let (u, pre) = (p.uplift, p.uplift);
+    let (p0, cp) = pan.static_head(u, pre);
+    let g0 = p0 - rail(0.0);
+    let mut f = if g0 > 0.0 {
+        kp * g0 / (1.0 + kp * cp)
+    } else {
+        0.0
+    };
+    pan.set_static(0, u, pre, f);
+    let zs = |pan: &PanLanes| [pan.z[0], pan.z[1], pan.z[2]];
+    let mut out = RigidRailTrace {
+        force: Vec::with_capacity(steps + 1),
+        z: Vec::with_capacity(steps + 1),
+    };
+    out.force.push(f);
+    out.z.push(zs(&pan));
+    for n in 1..=steps {
+        f = rigid_step(
+            &mut pan,
+            kp,
+            ContactLaw::Penalty,
+            u,
+            pre,
+            f,
+            rail(dt * n as f64),
+        );
+        out.force.push(f);
+        out.z.push(zs(&pan));
+    }
+    out
+}
+
+/// Free vibration of the simulator's pantograph `p` (one lane), stepped with `c`, from
+/// displacement `z0` [m] at rest with the consistent acceleration M a = −(K + k_p e₁e₁ᵀ) z0.
+/// No uplift and no stage preload (the static state is then z = 0); the head is tied to a rigid
+/// rail at height 0 by the bilateral contact spring `kp` [N/m] (0: the free pantograph), solved
+/// inside each step as in `run.rs`. Records 0..=steps.
+pub fn pantograph_free_vibration(
+    p: &Pantograph,
+    c: Coeffs,
+    kp: f64,
+    z0: [f64; 3],
+    steps: usize,
+) -> RigidRailTrace {
+    let step = PanStep::new(p, c);
+    let mut pan = PanLanes::new(&step, 1);
+    let mut f = kp * z0[0];
+    let kz = mul3(&p.k, &z0);
+    let a0 = mul3(&step.inv_m, &[-kz[0] - f, -kz[1], -kz[2]]);
+    pan.z.copy_from_slice(&z0);
+    pan.v.fill(0.0);
+    pan.a.copy_from_slice(&a0);
+    let zs = |pan: &PanLanes| [pan.z[0], pan.z[1], pan.z[2]];
+    let mut out = RigidRailTrace {
+        force: Vec::with_capacity(steps + 1),
+        z: Vec::with_capacity(steps + 1),
+    };
+    out.force.push(f);
+    out.z.push(zs(&pan));
+    for _ in 0..steps {
+        f = rigid_step(&mut pan, kp, ContactLaw::Bilateral, 0.0, 0.0, f, 0.0);
+        out.force.push(f);
+        out.z.push(zs(&pan));
+    }
+    out
 }

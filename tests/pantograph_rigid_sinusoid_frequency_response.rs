@@ -1,0 +1,145 @@
+//! Source: issue 6: a pantograph on a rigid rail with a prescribed sinusoidal height profile
+//! r(x) = a·sin(2πx/λ) has, after the transient, the contact-force amplitude and phase of the
+//! closed-form frequency response of the three-mass chain with the penalty spring. Linearised
+//! about the static contact state (z measured as in the code, positive up; F = k_p (z₁ − r) > 0
+//! pushes the rail up and the head down):
+//! (−ω²M + iωC + K + k_p e₁e₁ᵀ) Z = k_p e₁ R,  F = k_p (Z₁ − R),  ω = 2πv/λ.
+//! Setup: the MODEL.md pantograph (8.5, 4.63, 4.8 kg; 6045, 5400, 1 N/m; 10, 5, 32 N s/m; 105 N
+//! uplift), k_p = 50e3 N/m, v = 130 km/h, Newmark, Δt = 0.5 ms, stepped by the production
+//! pantograph code (`verify::pantograph_on_rigid_rail`: `PanLanes` predict/correct and the
+//! contact law of run.rs) from the static contact state. Four λ: excitation at 2 Hz, 12.5 Hz (5 %
+//! below the head resonance), 13.16 Hz (on the resonance peak, 13.14 Hz) and 20 Hz; each period
+//! is a whole number of steps. The amplitude a is set per case so that the force amplitude is
+//! 20 N, and contact is asserted never to be lost (min force > 50 N over the whole run).
+//! Transient: the slowest damped mode of the chain in contact decays at 1.01 1/s (the
+//! eigenvalues of the 6×6 state matrix, computed here), so after the 25 s waited the start
+//! transient is below e^(−25) ≈ 1e-11 of its size; the fit then runs over whole periods
+//! (≥ 2 s), F ≈ F̄ + A sin ωt + B cos ωt by least squares, phasor F̂ = A + iB.
+//! Goal: (a) |F̂ − F̂_cf| ≤ 0.5 % |F̂_cf| (bounds the amplitude error by 0.5 % and the phase
+//! error by 0.005 rad) against the continuous closed form, for the three cases off the peak.
+//! Newmark's frequency error there: the average-acceleration (trapezoidal) step responds to a
+//! sampled sinusoid exactly like the continuous system at ω' = (2/Δt)·tan(ωΔt/2), a relative
+//! shift (ωΔt)²/12 ≤ 1.3e-4 up to 20 Hz, far below 0.5 %, but amplified by the resonance
+//! quality factor (≈ 40 for the head mode) on the peak, where the phase moves by ≈ 0.01 rad:
+//! the peak case is therefore held to (b) only, and its continuous discrepancy is printed.
+//! (b) all four cases within 1e-6 relative of the closed form evaluated at ω' (this is the exact
+//! steady state of the discrete scheme, so anything above rounding and the 1e-11 transient
+//! residue is an error in the stepping or the contact law).
+
+use nalgebra::{Complex, Matrix3, Matrix6, Vector3};
+use ocrtol::model::{Pantograph, PantographSettings};
+use ocrtol::sim::Integrator;
+use ocrtol::sim::newmark::Coeffs;
+use ocrtol::sim::verify::pantograph_on_rigid_rail;
+use std::f64::consts::PI;
+
+const KP: f64 = 50e3;
+const DT: f64 = 5e-4;
+/// Waiting time before the fit [s] (25 slowest time constants).
+const WAIT: f64 = 25.0;
+/// Least fit duration [s].
+const FIT: f64 = 2.0;
+/// Force amplitude the profile amplitude is chosen for [N].
+const F_AMP: f64 = 20.0;
+
+fn mat(a: &[f64; 9]) -> Matrix3<f64> {
+    Matrix3::from_row_slice(a)
+}
+
+/// Closed-form contact-force phasor per metre of profile amplitude [N/m] at circular frequency
+/// `w` [rad/s].
+fn response(p: &Pantograph, w: f64) -> Complex<f64> {
+    let (m, c) = (mat(&p.m), mat(&p.c));
+    let mut k = mat(&p.k);
+    k[(0, 0)] += KP;
+    let d: Matrix3<Complex<f64>> =
+        Matrix3::from_fn(|i, j| Complex::new(k[(i, j)] - w * w * m[(i, j)], w * c[(i, j)]));
+    let rhs = Vector3::new(Complex::new(KP, 0.0), Complex::ZERO, Complex::ZERO);
+    let z = d.lu().solve(&rhs).expect("dynamic stiffness is regular");
+    (z[0] - Complex::new(1.0, 0.0)) * KP
+}
+
+/// Slowest decay rate [1/s] of the damped chain in contact: eigenvalues of the state matrix.
+fn slowest_decay(p: &Pantograph) -> f64 {
+    let mi = mat(&p.m).try_inverse().unwrap();
+    let mut k = mat(&p.k);
+    k[(0, 0)] += KP;
+    let (mk, mc) = (-mi * k, -mi * mat(&p.c));
+    let a = Matrix6::from_fn(|i, j| match (i < 3, j < 3) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(j - 3 == i)),
+        (false, true) => mk[(i - 3, j)],
+        (false, false) => mc[(i - 3, j - 3)],
+    });
+    a.complex_eigenvalues()
+        .iter()
+        .map(|l| -l.re)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Least-squares fit of F̄ + A sin ωt + B cos ωt over records `n0..n1`: (F̄, A + iB).
+fn fit(force: &[f64], w: f64, n0: usize, n1: usize) -> (f64, Complex<f64>) {
+    let mut ata = Matrix3::<f64>::zeros();
+    let mut atb = Vector3::<f64>::zeros();
+    for (n, &f) in force.iter().enumerate().take(n1).skip(n0) {
+        let t = DT * n as f64;
+        let row = Vector3::new(1.0, (w * t).sin(), (w * t).cos());
+        ata += row * row.transpose();
+        atb += row * f;
+    }
+    let x = ata.lu().solve(&atb).unwrap();
+    (x[0], Complex::new(x[1], x[2]))
+}
+
+#[test]
+fn contact_force_matches_closed_form_frequency_response() {
+    let p = Pantograph::new(&PantographSettings::default());
+    let c = Coeffs::new(Integrator::Newmark, DT, 0.0);
+    let v = 130.0 / 3.6;
+    let sigma = slowest_decay(&p);
+    eprintln!(
+        "slowest decay rate {sigma:.4} 1/s: transient after {WAIT} s ≈ {:.1e}",
+        (-sigma * WAIT).exp()
+    );
+    assert!(
+        sigma * WAIT > 24.0,
+        "the wait no longer covers the transient"
+    );
+    // (steps per period, held to the continuous closed form)
+    for (per, continuous) in [(1000, true), (160, true), (152, false), (100, true)] {
+        let f_hz = 1.0 / (DT * per as f64);
+        let lambda = v / f_hz;
+        let w = 2.0 * PI * f_hz;
+        let h = response(&p, w);
+        let w_warp = 2.0 / DT * (0.5 * w * DT).tan();
+        let h_warp = response(&p, w_warp);
+        let a = F_AMP / h.norm();
+        let n0 = (WAIT / DT).round() as usize;
+        let periods = (FIT / (DT * per as f64)).ceil() as usize;
+        let n1 = n0 + periods * per;
+        let tr =
+            pantograph_on_rigid_rail(&p, c, KP, DT, n1, |t| a * (2.0 * PI * v * t / lambda).sin());
+        let fmin = tr.force.iter().copied().fold(f64::INFINITY, f64::min);
+        let (mean, fh) = fit(&tr.force, w, n0, n1);
+        let err = (fh - h * a).norm() / (h * a).norm();
+        let err_warp = (fh - h_warp * a).norm() / (h_warp * a).norm();
+        eprintln!(
+            "f = {f_hz:.4} Hz (λ = {lambda:.4} m, a = {:.3} µm): |F| = {:.5} N (closed form \
+             {:.5} N), phase {:.6} rad (closed form {:.6} rad), mean {mean:.4} N, min {fmin:.3} N; \
+             phasor error vs continuous {err:.2e}, vs ω' {err_warp:.2e}",
+            a * 1e6,
+            fh.norm(),
+            (h * a).norm(),
+            fh.arg(),
+            h.arg(),
+        );
+        assert!(fmin > 50.0, "contact nearly lost: {fmin} N");
+        if continuous {
+            assert!(err < 5e-3, "{f_hz} Hz: {err:e} vs continuous closed form");
+        }
+        assert!(
+            err_warp < 1e-6,
+            "{f_hz} Hz: {err_warp:e} vs discrete closed form"
+        );
+    }
+}

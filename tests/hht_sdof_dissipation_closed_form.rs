@@ -119,3 +119,30 @@ fn hht_damping_and_period_match_the_amplification_matrix() {
         }
     }
 }
+
+/// The published high-frequency limit of the same closed form, a check of the matrix above
+/// independent of the stepping: the spectral radius tends to (1+α)/(1−α) as Ω → ∞ (HHT 1977;
+/// Hughes §9.3), 1 for Newmark. At Ω = 1e4 the closed form is within 1e-5 of the limit (it is
+/// still approaching it: 1.5e-6 off for α = −0.3), and the production stepping (ρ from the
+/// Casoratian of steps 200 and 299) within 1e-9 of the closed form.
+#[test]
+fn hht_spectral_radius_tends_to_its_high_frequency_limit() {
+    let (w, om) = (2.0 * PI * 10.0, 1e4);
+    for alpha in [0.0, -0.05, -0.1, -0.3] {
+        let limit = (1.0 + alpha) / (1.0 - alpha);
+        let (rho_cf, _, _) = closed_form(alpha, om);
+        let u = simulate(alpha, w, om / w, 300);
+        // the principal roots are nearly a real double root −ρ here, which makes the two-term fit
+        // ill-conditioned; the Casoratian u_n² − u_{n+1}u_{n−1} = C ρ^{2n} of a damped sinusoid
+        // gives ρ directly
+        let cas = |n: usize| u[n] * u[n] - u[n + 1] * u[n - 1];
+        let rho = (cas(299) / cas(200)).powf(1.0 / (2.0 * 99.0));
+        eprintln!(
+            "α = {alpha:5.2}: ρ(Ω = 1e4) closed form {rho_cf:.9}, stepped {rho:.9} ({:.1e}), \
+             limit {limit:.9}",
+            (rho - rho_cf).abs()
+        );
+        assert!((rho_cf - limit).abs() < 1e-5, "{rho_cf} vs {limit}");
+        assert!((rho - rho_cf).abs() < 1e-9, "{rho} vs {rho_cf}");
+    }
+}

@@ -1,12 +1,15 @@
 //! Source: the issue's acceptance rule for a reduced scheme, on the MODEL.md paper case.
 //! Setup: the paper section at the defaults, solved with the full banded FE system and with the
 //! modal solver at its default cut-off; nominal heights, one seeded sample of σ = 10 mm support
-//! errors, and one of σ = 25 mm that loses contact (so the contact-loss path is compared too).
-//! Goal: every window indicator of the modal solution within 0.05 N of the banded one, and the
-//! same contact-loss classification.
+//! errors, and one of σ = 25 mm that loses contact (so the contact-loss path is compared too),
+//! with Newmark; the nominal heights and the σ = 25 mm sample again with HHT-α (α = −0.05, the
+//! default), whose numerical damping acts on the modal and the banded rail alike.
+//! Goal: every window indicator of the modal solution within 0.05 N of the banded one, the
+//! same contact-loss classification (`contact_loss` and `loss_any`) and loss-time fraction
+//! within 1e-3.
 
 use ocrtol::sim::filter::filtfilt;
-use ocrtol::sim::{Indicators, ModelSettings, Simulator, Solver};
+use ocrtol::sim::{Indicators, Integrator, ModelSettings, Simulator, Solver};
 use ocrtol::stats::sampling::{offsets, standard_draws};
 use ocrtol::study::Distribution;
 
@@ -16,22 +19,11 @@ fn run(sim: &Simulator, off: &[f64]) -> Indicators {
     sim.indicators_filtered(&t.force, &f)
 }
 
-#[test]
-fn modal_solver_matches_banded_within_005_n() {
-    let mut s = ModelSettings::default();
-    let modal = Simulator::new(&s).unwrap();
-    s.run.solver = Solver::Banded;
-    let banded = Simulator::new(&s).unwrap();
-    let n = modal.supports();
-    let z1 = standard_draws(20240611, 1, n - 2, Distribution::Normal, 3.0);
-    let z32 = standard_draws(20240611, 32, n - 2, Distribution::Normal, 3.0);
-    for (name, off, loses) in [
-        ("nominal", vec![0.0; n], false),
-        ("sigma 10 mm", offsets(&z1, 0.010), false),
-        ("sigma 25 mm", offsets(&z32, 0.025), true),
-    ] {
-        let a = run(&modal, &off);
-        let b = run(&banded, &off);
+/// Compares modal and banded on the cases; `loses` is the expected classification.
+fn compare(tag: &str, modal: &Simulator, banded: &Simulator, cases: &[(&str, Vec<f64>, bool)]) {
+    for (name, off, loses) in cases {
+        let a = run(modal, off);
+        let b = run(banded, off);
         let worst = a
             .forces()
             .iter()
@@ -39,18 +31,56 @@ fn modal_solver_matches_banded_within_005_n() {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         eprintln!(
-            "{name}: largest indicator difference {worst:.5} N, loss {}",
-            a.contact_loss
+            "{tag}, {name}: largest indicator difference {worst:.5} N, loss {} / any {}, \
+             loss fraction {:.5} / {:.5}",
+            a.contact_loss, a.loss_any, a.loss_time_fraction, b.loss_time_fraction
         );
-        assert!(worst < 0.05, "{name}: {worst} N\nmodal {a:?}\nbanded {b:?}");
-        assert_eq!(a.contact_loss, b.contact_loss, "{name}");
+        assert!(
+            worst < 0.05,
+            "{tag}, {name}: {worst} N\nmodal {a:?}\nbanded {b:?}"
+        );
+        assert_eq!(a.contact_loss, b.contact_loss, "{tag}, {name}");
+        assert_eq!(a.loss_any, b.loss_any, "{tag}, {name}: loss_any");
         assert_eq!(
-            a.contact_loss, loses,
-            "{name}: the case no longer covers what it should"
+            a.contact_loss, *loses,
+            "{tag}, {name}: the case no longer covers what it should"
         );
         assert!(
             (a.loss_time_fraction - b.loss_time_fraction).abs() < 1e-3,
-            "{name}"
+            "{tag}, {name}"
         );
     }
+}
+
+fn solvers(s: &ModelSettings) -> (Simulator, Simulator) {
+    let mut s = s.clone();
+    s.run.solver = Solver::Modal;
+    let modal = Simulator::new(&s).unwrap();
+    s.run.solver = Solver::Banded;
+    (modal, Simulator::new(&s).unwrap())
+}
+
+#[test]
+fn modal_solver_matches_banded_within_005_n() {
+    let s = ModelSettings::default();
+    let (modal, banded) = solvers(&s);
+    let n = modal.supports();
+    let z1 = standard_draws(20240611, 1, n - 2, Distribution::Normal, 3.0);
+    let z32 = standard_draws(20240611, 32, n - 2, Distribution::Normal, 3.0);
+    let nominal = ("nominal", vec![0.0; n], false);
+    let lossy = ("sigma 25 mm", offsets(&z32, 0.025), true);
+    compare(
+        "Newmark",
+        &modal,
+        &banded,
+        &[
+            nominal.clone(),
+            ("sigma 10 mm", offsets(&z1, 0.010), false),
+            lossy.clone(),
+        ],
+    );
+    let mut h = s.clone();
+    h.run.integrator = Integrator::Hht;
+    let (modal, banded) = solvers(&h);
+    compare("HHT", &modal, &banded, &[nominal, lossy]);
 }

@@ -2,7 +2,7 @@
 //! pantograph (a constant force moving over the rail, free vibration), stepped with the same
 //! banded rail code as the simulator, and the pantograph without the FE rail (on a rigid rail of
 //! prescribed height, free vibration), stepped with the simulator's pantograph code
-//! ([`PanLanes`] predict/correct) and its contact law. Test support only: nothing in the
+//! (`PanLanes` predict/correct) and its contact law. Test support only: nothing in the
 //! production path calls them.
 
 use super::banded::{BandedData, BandedLanes};

@@ -9,8 +9,9 @@ use std::f64::consts::PI;
 pub const MAX_BUTTER_ORDER: usize = 32;
 
 /// Largest accepted |DC gain − 1| of a design (dimensionless). Far below it for the
-/// study's filters (order 8 at 20 Hz, fs = 10 kHz: 3.9e-13); far above it only for
-/// cut-offs that are tiny fractions of the sampling rate, where even the sections round badly.
+/// study's filters (orders 1..=8 at 20 Hz, fs ≤ 20 kHz: ≤ 3.2e-12); exceeded for cut-offs
+/// that are tiny fractions of the sampling rate, where even the sections round badly
+/// (0.1 Hz at fs = 10 kHz: 1.3e-9 to 6e-8 for orders 2..=32).
 pub const MAX_DC_GAIN_ERROR: f64 = 1e-9;
 
 /// Digital IIR filter as a cascade of second-order sections, each row laid out like a row of
@@ -123,7 +124,7 @@ impl Cx {
 /// `zpk2sos` with its default pairing 'nearest' and the gain in the first section.
 /// Odd orders get one first-order section, padded to second order with a pole and a zero
 /// at the origin, as scipy does. Bit-identical to scipy 1.17.1 in every case checked
-/// (orders 1..=32, seven cutoff/fs pairs).
+/// (orders 1..=32, eight cutoff/fs pairs; sections, `sosfilt_zi` and DC gain).
 ///
 /// Returns `Err` if `order == 0` or `order > MAX_BUTTER_ORDER`, an input is not finite,
 /// `sample_rate_hz <= 0`, `cutoff_hz <= 0` or `cutoff_hz >= sample_rate_hz / 2`, or if the
@@ -366,9 +367,11 @@ fn sosfilt_step(sos: &[[f64; 6]], z: &mut [[f64; 2]], x: f64) -> f64 {
 /// b2 == 0, number of a2 == 0), initial states `sosfilt_zi` times the first sample of
 /// each pass.
 ///
-/// Where scipy raises because `x.len() <= padlen`, this uses `padlen = x.len() - 1`
-/// (same as scipy given that `padlen`). Empty input gives empty output. The result
-/// is linear in `x`: filtfilt(x + y) == filtfilt(x) + filtfilt(y) up to rounding.
+/// Bit-identical to scipy 1.17.1 on 3000 samples for orders 1..=8 at four cutoff/fs
+/// pairs. Where scipy raises because `x.len() <= padlen`, this uses
+/// `padlen = x.len() - 1` (same as scipy given that `padlen`). Empty input gives empty
+/// output. The result is linear in `x`: filtfilt(x + y) == filtfilt(x) + filtfilt(y) up
+/// to rounding.
 pub fn filtfilt(f: &Iir, x: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; x.len()];
     FiltFiltWorkspace::new(f, x.len()).apply(x, &mut out);

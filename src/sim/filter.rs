@@ -203,7 +203,7 @@ fn cplxreal(z: &[Cx]) -> Vec<Cx> {
         assert!(p.dist(n.conj()) <= tol * n.abs(), "cplxreal: no conjugate");
         Cx((p.0 + n.0) * 0.5, (p.1 - n.1) * 0.5)
     });
-    zc.collect::<Vec<_>>().into_iter().chain(zr).collect()
+    zc.chain(zr).collect()
 }
 
 /// Which zeros [`nearest`] may pick.

@@ -89,6 +89,16 @@ pub fn clopper_pearson(k: u64, n: u64, level: f64) -> Result<(f64, f64), String>
     Ok((lower, upper))
 }
 
+/// One-sided upper Clopper–Pearson bound at `confidence` (e.g. 0.95) for k successes in n
+/// trials: BetaInv(confidence; k+1, n−k), 1 when k == n. Panics if n == 0 or k > n.
+pub fn upper_bound_one_sided(k: u64, n: u64, confidence: f64) -> f64 {
+    assert!(n > 0 && k <= n, "upper_bound_one_sided: k = {k}, n = {n}");
+    if k == n {
+        return 1.0;
+    }
+    inv_reg_inc_beta(k as f64 + 1.0, (n - k) as f64, confidence)
+}
+
 /// ln Γ(x) for x > 0, Lanczos approximation (g = 7, n = 9), relative accuracy ~1e-15.
 fn ln_gamma(x: f64) -> f64 {
     const G: f64 = 7.0;

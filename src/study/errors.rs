@@ -68,36 +68,157 @@ impl ErrorSettings {
     }
 }
 
-/// Acceptance limits of the tolerance search (study-file table `[limits]`).
+/// Which window indicators the std and force limits judge (contact loss is always judged on the
+/// raw force).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JudgedIndicators {
+    /// The raw contact force.
+    Raw,
+    /// The 20 Hz low-pass filtered contact force.
+    Filtered,
+}
+
+/// Acceptance limits of one section, judged on its window indicators (study-file table
+/// `[limits]`). A σ of the installation errors is admissible when the one-sided upper
+/// Clopper–Pearson bound (at `confidence`) of every limit's exceedance probability is within its
+/// admissible probability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LimitSettings {
-    /// Largest acceptable mean of the window std of the contact force [N], > 0. Default 30.
-    pub std_max_n: f64,
-    /// Largest acceptable probability of contact loss in the window, in [0, 1]. Default 0.01.
+    /// Indicators judged by the std and force limits. Default `raw`.
+    pub indicators: JudgedIndicators,
+    /// Window std ≤ this ratio × window mean force (EN 50367: 0.3), in (0, 10]. Optional;
+    /// excludes `std_max_n`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_max_ratio: Option<f64>,
+    /// Window std ≤ this [N], > 0. Optional; excludes `std_max_ratio`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_max_n: Option<f64>,
+    /// Admissible probability that a section exceeds its std limit, in (0, 1). Default 0.05.
+    pub std_exceed_prob: f64,
+    /// Admissible probability of contact loss in the window, in (0, 1). Default 0.01.
     pub p_loss_max: f64,
+    /// Window max force ≤ this [N], > 0. Optional; needs `max_exceed_prob`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_force_n: Option<f64>,
+    /// Admissible probability of exceeding `max_force_n`, in (0, 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_exceed_prob: Option<f64>,
+    /// Window min force ≥ this [N], ≥ 0. Optional; needs `min_exceed_prob`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_force_n: Option<f64>,
+    /// Admissible probability of falling below `min_force_n`, in (0, 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_exceed_prob: Option<f64>,
+    /// Confidence of the one-sided upper bounds, in (0.5, 1). Default 0.95.
+    pub confidence: f64,
+    /// The specified tolerance is ±k·σ*; k > 0. Default 3.
+    pub k_tolerance: f64,
 }
 
 impl Default for LimitSettings {
     fn default() -> Self {
         Self {
-            std_max_n: 30.0,
+            indicators: JudgedIndicators::Raw,
+            std_max_ratio: None,
+            std_max_n: None,
+            std_exceed_prob: 0.05,
             p_loss_max: 0.01,
+            max_force_n: None,
+            max_exceed_prob: None,
+            min_force_n: None,
+            min_exceed_prob: None,
+            confidence: 0.95,
+            k_tolerance: 3.0,
         }
+    }
+}
+
+fn check_prob(key: &str, p: f64) -> Result<(), ModelError> {
+    if p.is_finite() && p > 0.0 && p < 1.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, p, "must be a probability in (0, 1)"))
+    }
+}
+
+fn check_pair(
+    force_key: &str,
+    force: Option<f64>,
+    prob_key: &str,
+    prob: Option<f64>,
+) -> Result<(), ModelError> {
+    match (force, prob) {
+        (Some(_), None) => Err(invalid(
+            prob_key,
+            "missing",
+            &format!("{force_key} needs its admissible probability {prob_key}"),
+        )),
+        (None, Some(p)) => Err(invalid(
+            force_key,
+            "missing",
+            &format!("{prob_key} = {p} is given without the limit {force_key}"),
+        )),
+        (Some(_), Some(p)) => check_prob(prob_key, p),
+        (None, None) => Ok(()),
     }
 }
 
 impl LimitSettings {
     /// Checks every field, naming the first offending key.
     pub fn validate(&self) -> Result<(), ModelError> {
-        check_positive("limits.std_max_n", self.std_max_n)?;
-        if !(0.0..=1.0).contains(&self.p_loss_max) {
+        if let (Some(r), Some(n)) = (self.std_max_ratio, self.std_max_n) {
             return Err(invalid(
-                "limits.p_loss_max",
-                self.p_loss_max,
-                "must be in [0, 1]",
+                "limits.std_max_n",
+                n,
+                &format!("give either std_max_ratio (= {r}) or std_max_n, not both"),
             ));
         }
-        Ok(())
+        if let Some(r) = self.std_max_ratio
+            && !(r.is_finite() && r > 0.0 && r <= 10.0)
+        {
+            return Err(invalid("limits.std_max_ratio", r, "must be in (0, 10]"));
+        }
+        if let Some(n) = self.std_max_n {
+            check_positive("limits.std_max_n", n)?;
+        }
+        check_prob("limits.std_exceed_prob", self.std_exceed_prob)?;
+        check_prob("limits.p_loss_max", self.p_loss_max)?;
+        check_pair(
+            "limits.max_force_n",
+            self.max_force_n,
+            "limits.max_exceed_prob",
+            self.max_exceed_prob,
+        )?;
+        check_pair(
+            "limits.min_force_n",
+            self.min_force_n,
+            "limits.min_exceed_prob",
+            self.min_exceed_prob,
+        )?;
+        if let Some(f) = self.max_force_n {
+            check_positive("limits.max_force_n", f)?;
+        }
+        if let Some(f) = self.min_force_n {
+            check_non_negative("limits.min_force_n", f)?;
+        }
+        if let (Some(a), Some(b)) = (self.min_force_n, self.max_force_n)
+            && a >= b
+        {
+            return Err(invalid(
+                "limits.min_force_n",
+                a,
+                &format!("must be below limits.max_force_n = {b}"),
+            ));
+        }
+        if !(self.confidence.is_finite() && self.confidence > 0.5 && self.confidence < 1.0) {
+            return Err(invalid(
+                "limits.confidence",
+                self.confidence,
+                "must be in (0.5, 1)",
+            ));
+        }
+        check_positive("limits.k_tolerance", self.k_tolerance)
     }
 }

@@ -5,7 +5,7 @@ pub mod errors;
 
 use serde::{Deserialize, Serialize};
 
-pub use errors::{Distribution, ErrorSettings, LimitSettings};
+pub use errors::{Distribution, ErrorSettings, JudgedIndicators, LimitSettings};
 
 use crate::model::{
     ContactSettings, DampingSettings, FlangeSettings, ModelError, PantographSettings, RailSettings,

@@ -1,0 +1,120 @@
+//! The acceptance criteria of a study's `[limits]`, judged on one section's window indicators.
+
+use crate::sim::Indicators;
+use crate::study::{JudgedIndicators, LimitSettings};
+
+/// One acceptance criterion of a section.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Criterion {
+    /// Contact loss at a window record (raw force ≤ 0).
+    Loss,
+    /// Window std above `std_max_n` [N].
+    StdAbs(f64),
+    /// Window std above the ratio × window mean force.
+    StdRatio(f64),
+    /// Window max force at or above this [N].
+    Max(f64),
+    /// Window min force at or below this [N].
+    Min(f64),
+}
+
+use serde::Serialize;
+
+impl Criterion {
+    /// Short name used in result files and messages.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Criterion::Loss => "loss",
+            Criterion::StdAbs(_) | Criterion::StdRatio(_) => "std",
+            Criterion::Max(_) => "max",
+            Criterion::Min(_) => "min",
+        }
+    }
+
+    /// The study key of the limit.
+    pub fn key(&self) -> &'static str {
+        match self {
+            Criterion::Loss => "limits.p_loss_max",
+            Criterion::StdAbs(_) => "limits.std_max_n",
+            Criterion::StdRatio(_) => "limits.std_max_ratio",
+            Criterion::Max(_) => "limits.max_force_n",
+            Criterion::Min(_) => "limits.min_force_n",
+        }
+    }
+
+    /// Human description with unit, e.g. "window std ≤ 0.3 × mean force".
+    pub fn describe(&self, filtered: bool) -> String {
+        let f = if filtered { "filtered " } else { "" };
+        match self {
+            Criterion::Loss => "no contact loss in the window (raw force > 0)".into(),
+            Criterion::StdAbs(s) => format!("{f}window std ≤ {s} N"),
+            Criterion::StdRatio(r) => format!("{f}window std ≤ {r} × {f}window mean force"),
+            Criterion::Max(x) => format!("{f}window max force < {x} N"),
+            Criterion::Min(x) => format!("{f}window min force > {x} N"),
+        }
+    }
+}
+
+/// The criteria of a study with their admissible exceedance probabilities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Criteria {
+    /// (criterion, admissible probability), contact loss first.
+    pub list: Vec<(Criterion, f64)>,
+    /// Whether std and force limits judge the filtered indicators.
+    pub filtered: bool,
+    /// Confidence of the one-sided upper bounds.
+    pub confidence: f64,
+    /// k of the tolerance ±k·σ*.
+    pub k_tolerance: f64,
+}
+
+impl Criteria {
+    /// The criteria of validated `[limits]`.
+    pub fn new(l: &LimitSettings) -> Self {
+        let mut list = vec![(Criterion::Loss, l.p_loss_max)];
+        if let Some(r) = l.std_max_ratio {
+            list.push((Criterion::StdRatio(r), l.std_exceed_prob));
+        }
+        if let Some(s) = l.std_max_n {
+            list.push((Criterion::StdAbs(s), l.std_exceed_prob));
+        }
+        if let (Some(x), Some(p)) = (l.max_force_n, l.max_exceed_prob) {
+            list.push((Criterion::Max(x), p));
+        }
+        if let (Some(x), Some(p)) = (l.min_force_n, l.min_exceed_prob) {
+            list.push((Criterion::Min(x), p));
+        }
+        Self {
+            list,
+            filtered: l.indicators == JudgedIndicators::Filtered,
+            confidence: l.confidence,
+            k_tolerance: l.k_tolerance,
+        }
+    }
+
+    /// Whether a section with window indicators `ind` fails criterion `c`. A section that loses
+    /// contact in the window fails every criterion.
+    pub fn fails(&self, c: Criterion, ind: &Indicators) -> bool {
+        if ind.contact_loss {
+            return true;
+        }
+        let (mean, std, max, min) = if self.filtered {
+            (
+                ind.filtered_mean,
+                ind.filtered_std,
+                ind.filtered_max,
+                ind.filtered_min,
+            )
+        } else {
+            (ind.mean, ind.std, ind.max, ind.min)
+        };
+        match c {
+            Criterion::Loss => false,
+            Criterion::StdAbs(s) => std > s,
+            Criterion::StdRatio(r) => std > r * mean,
+            Criterion::Max(x) => max >= x,
+            Criterion::Min(x) => min <= x,
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! Exact per-sample thresholds. With δ = σ·z (common random numbers), sample i's force is
+//! F_nom + σ·G·zᵢ exactly while it keeps contact, so the σ at which it first fails each criterion
+//! is a closed form of the affine map (`surrogate::directional`): for contact loss and force
+//! levels the first touch over the window records, for the std limit the first positive root of
+//! a quadratic in σ. A sample fails every criterion from its window-loss σ on, and is counted as
+//! failing a criterion from its threshold on.
+//!
+//! Where a sample's prediction touches zero *outside* the window (before it, or within the
+//! filter's settle distance after it) below one of its thresholds, the window indicators beyond
+//! that σ are no longer affine: such a threshold is resolved by direct simulation (resumed from
+//! the surrogate's stored states), on a grid of σ from the touch up to a cap followed by
+//! bisection of the first failing grid interval.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::limits::{Criteria, Criterion};
+use crate::stats::sampling::standard_draws;
+use crate::study::ErrorSettings;
+use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, Touches};
+
+/// How a sample's thresholds were obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ThresholdMethod {
+    /// Closed forms of the affine map (exact).
+    Exact,
+    /// At least one threshold by direct simulation (grid + bisection).
+    Direct,
+}
+
+impl ThresholdMethod {
+    /// Name written to thresholds.csv.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ThresholdMethod::Exact => "exact",
+            ThresholdMethod::Direct => "direct",
+        }
+    }
+}
+
+/// Thresholds of one sample [m], in the order of `Criteria::list`; ∞ where the sample never
+/// fails (within the resolved range for a direct one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleThresholds {
+    /// σ at which each criterion is first failed [m].
+    pub sigma: Vec<f64>,
+    /// The first σ at which the prediction touches zero outside the window [m] (∞ if never).
+    pub affine_until: f64,
+    /// How they were obtained.
+    pub method: ThresholdMethod,
+}
+
+/// Thresholds of every sample, ordered by sample id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Thresholds {
+    /// One entry per sample.
+    pub samples: Vec<SampleThresholds>,
+    /// Samples resolved by direct simulation.
+    pub direct_samples: usize,
+    /// Direct simulations run to resolve them.
+    pub direct_runs: usize,
+    /// Upper end of the σ range resolved by direct simulation [m] (thresholds above it are
+    /// reported as ∞); ∞ when no sample needed it.
+    pub direct_cap: f64,
+}
+
+impl Thresholds {
+    /// Thresholds of criterion `c` (index into `Criteria::list`) over all samples [m].
+    pub fn of(&self, c: usize) -> Vec<f64> {
+        self.samples.iter().map(|s| s.sigma[c]).collect()
+    }
+}
+
+/// First σ > 0 at which A σ² + 2B σ + C₀ > 0 (C₀ < 0 at σ = 0), in the cancellation-free
+/// form σ = −C₀ / (B + √(B² − A C₀)); 0 if C₀ ≥ 0; ∞ if there is no positive root.
+pub fn first_positive_root(a: f64, b: f64, c0: f64) -> f64 {
+    if c0 >= 0.0 {
+        return 0.0;
+    }
+    let disc = b * b - a * c0;
+    if disc < 0.0 {
+        return f64::INFINITY;
+    }
+    let den = b + disc.sqrt();
+    if den <= 0.0 { f64::INFINITY } else { -c0 / den }
+}
+
+/// σ at which the window std first exceeds its limit, for moments `m` along z.
+fn std_threshold(c: Criterion, m: &AffineMoments) -> f64 {
+    match c {
+        // v0 + 2σc + σ²q > S²
+        Criterion::StdAbs(s) => first_positive_root(m.q, m.c, m.v0 - s * s),
+        // v0 + 2σc + σ²q > r²(m0 + σμ)²
+        Criterion::StdRatio(r) => {
+            let r2 = r * r;
+            first_positive_root(
+                m.q - r2 * m.mu * m.mu,
+                m.c - r2 * m.m0 * m.mu,
+                m.v0 - r2 * m.m0 * m.m0,
+            )
+        }
+        _ => unreachable!("not a std criterion"),
+    }
+}
+
+/// The affine thresholds of one sample (before any direct resolution).
+fn affine_thresholds(criteria: &Criteria, t: &Touches, m: &AffineMoments) -> Vec<f64> {
+    let loss = t.loss_window;
+    criteria
+        .list
+        .iter()
+        .map(|&(c, _)| {
+            let s = match c {
+                Criterion::Loss => loss,
+                Criterion::StdAbs(_) | Criterion::StdRatio(_) => std_threshold(c, m),
+                Criterion::Max(_) if criteria.filtered => t.filtered_max,
+                Criterion::Max(_) => t.max,
+                Criterion::Min(_) if criteria.filtered => t.filtered_min,
+                Criterion::Min(_) => t.min,
+            };
+            s.min(loss)
+        })
+        .collect()
+}
+
+fn levels(criteria: &Criteria) -> Levels {
+    let mut l = Levels::default();
+    for &(c, _) in &criteria.list {
+        match c {
+            Criterion::Max(x) => l.max_n = Some(x),
+            Criterion::Min(x) => l.min_n = Some(x),
+            _ => {}
+        }
+    }
+    l
+}
+
+/// Samples per batch of the first-touch matrix product.
+const BATCH: usize = 64;
+/// Grid points of the direct resolution between the first outside touch and the cap.
+const GRID: usize = 8;
+/// Bisection stops when the bracket is narrower than this [m] (0.1 µm).
+const BISECT_TOL: f64 = 1e-7;
+
+/// Standardised draws z of sample `i` of the study's error model.
+pub fn draws(errors: &ErrorSettings, nk: usize, i: usize) -> Vec<f64> {
+    standard_draws(
+        errors.seed,
+        i as u64,
+        nk,
+        errors.distribution,
+        errors.truncation_sigmas,
+    )
+}
+
+/// Affine thresholds of samples 0..n, in parallel over batches; `progress(done)` after each batch.
+pub fn compute_thresholds(
+    sur: &AffineSurrogate,
+    criteria: &Criteria,
+    errors: &ErrorSettings,
+    n: usize,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Thresholds {
+    let nk = sur.free_supports();
+    let moments = sur.window_moments(criteria.filtered);
+    let lv = levels(criteria);
+    let ids: Vec<usize> = (0..n).collect();
+    let samples: Vec<SampleThresholds> = ids
+        .par_chunks(BATCH)
+        .flat_map_iter(|chunk| {
+            let zs: Vec<Vec<f64>> = chunk.iter().map(|&i| draws(errors, nk, i)).collect();
+            let touches = sur.first_touches(&zs, lv);
+            let out: Vec<SampleThresholds> = zs
+                .iter()
+                .zip(&touches)
+                .map(|(z, t)| SampleThresholds {
+                    sigma: affine_thresholds(criteria, t, &moments.along(z)),
+                    affine_until: t.loss_outside,
+                    method: ThresholdMethod::Exact,
+                })
+                .collect();
+            progress(chunk.len());
+            out
+        })
+        .collect();
+    Thresholds {
+        samples,
+        direct_samples: 0,
+        direct_runs: 0,
+        direct_cap: f64::INFINITY,
+    }
+}
+
+impl SampleThresholds {
+    /// Whether some threshold lies beyond the first outside touch (not affine there).
+    pub fn needs_direct(&self) -> bool {
+        self.sigma.iter().any(|&s| s > self.affine_until)
+    }
+}
+
+/// Resolves by direct simulation, over (affine_until, cap], every threshold that lies beyond
+/// its sample's first outside touch, for samples whose touch lies below `cap` [m]. Thresholds
+/// that do not fail up to `cap` become ∞. `progress(done)` after each resolved sample.
+pub fn resolve_direct(
+    thr: &mut Thresholds,
+    sur: &AffineSurrogate,
+    criteria: &Criteria,
+    errors: &ErrorSettings,
+    cap: f64,
+    progress: &(dyn Fn(usize) + Sync),
+) {
+    let nk = sur.free_supports();
+    let todo: Vec<usize> = thr
+        .samples
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.needs_direct() && s.affine_until < cap)
+        .map(|(i, _)| i)
+        .collect();
+    let resolved: Vec<(usize, Vec<f64>, usize)> = todo
+        .par_iter()
+        .map(|&i| {
+            let z = draws(errors, nk, i);
+            let s = &thr.samples[i];
+            let mut runs = 0usize;
+            let mut fails = |sigma: f64| -> Vec<bool> {
+                runs += 1;
+                let d: Vec<f64> = z.iter().map(|v| v * sigma).collect();
+                let ind = sur.evaluate(&d).indicators;
+                criteria
+                    .list
+                    .iter()
+                    .map(|&(c, _)| criteria.fails(c, &ind))
+                    .collect()
+            };
+            let lo = s.affine_until;
+            let grid: Vec<f64> = (1..=GRID)
+                .map(|j| lo + (cap - lo) * j as f64 / GRID as f64)
+                .collect();
+            let at_grid: Vec<Vec<bool>> = grid.iter().map(|&g| fails(g)).collect();
+            let mut sigma = s.sigma.clone();
+            for (c, sc) in sigma.iter_mut().enumerate() {
+                if *sc <= lo {
+                    continue; // reached while affine: exact
+                }
+                let Some(j) = at_grid.iter().position(|f| f[c]) else {
+                    *sc = f64::INFINITY;
+                    continue;
+                };
+                let (mut a, mut b) = (if j == 0 { lo } else { grid[j - 1] }, grid[j]);
+                while b - a > BISECT_TOL {
+                    let mid = 0.5 * (a + b);
+                    if fails(mid)[c] {
+                        b = mid;
+                    } else {
+                        a = mid;
+                    }
+                }
+                *sc = b;
+            }
+            progress(1);
+            (i, sigma, runs)
+        })
+        .collect();
+    thr.direct_samples = resolved.len();
+    thr.direct_cap = cap;
+    for (i, sigma, runs) in resolved {
+        thr.direct_runs += runs;
+        thr.samples[i].sigma = sigma;
+        thr.samples[i].method = ThresholdMethod::Direct;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_positive_root_cases() {
+        // σ² − 4 > 0 from σ = 2
+        assert!((first_positive_root(1.0, 0.0, -4.0) - 2.0).abs() < 1e-15);
+        // already failing
+        assert_eq!(first_positive_root(1.0, 0.0, 1.0), 0.0);
+        // linear: 2·1·σ − 4 > 0 from σ = 2
+        assert!((first_positive_root(0.0, 1.0, -4.0) - 2.0).abs() < 1e-15);
+        // linear decreasing: never
+        assert_eq!(first_positive_root(0.0, -1.0, -4.0), f64::INFINITY);
+        // concave with both roots positive: −σ² + 6σ − 8 > 0 on (2, 4): first root 2
+        assert!((first_positive_root(-1.0, 3.0, -8.0) - 2.0).abs() < 1e-14);
+        // concave, no real root: never
+        assert_eq!(first_positive_root(-1.0, 0.0, -1.0), f64::INFINITY);
+        // concave with negative roots: never
+        assert_eq!(first_positive_root(-1.0, -3.0, -8.0), f64::INFINITY);
+    }
+}

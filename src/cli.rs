@@ -39,6 +39,23 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The largest admissible σ of the support height errors and the ± tolerance to specify.
+    Tolerance {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Samples (default: the study's `errors.samples`).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Output folder (default: reports/<study name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the answer as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Monte Carlo of support height errors for every σ of the study.
     Montecarlo {
         /// Study file (TOML).

@@ -1,9 +1,25 @@
 use clap::Parser;
 
 use ocrtol::app::montecarlo::{McOptions, montecarlo, summary_table};
+use ocrtol::app::tolerance::{TolOptions, tolerance, tolerance_table};
 use ocrtol::app::{self, AppError};
 use ocrtol::cli::{Cli, Command, Method};
 use ocrtol::surrogate;
+
+fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(AppError::BadInput(
+                "--threads = 0: must be at least 1".into(),
+            ));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| AppError::Failed(e.to_string()))?;
+    }
+    Ok(())
+}
 
 fn run(cli: Cli) -> Result<(), AppError> {
     match cli.command {
@@ -29,6 +45,29 @@ fn run(cli: Cli) -> Result<(), AppError> {
             }
             Ok(())
         }
+        Command::Tolerance {
+            study,
+            samples,
+            out,
+            json,
+            threads,
+        } => {
+            set_threads(threads)?;
+            let s = app::load_study(&study)?;
+            let opts = TolOptions {
+                samples,
+                out,
+                progress: !json,
+            };
+            let (r, dir) = tolerance(&s, &opts)?;
+            if json {
+                println!("{}", serde_json::to_string(&r).expect("report serialises"));
+            } else {
+                print!("{}", tolerance_table(&r));
+                println!("wrote {}", dir.display());
+            }
+            Ok(())
+        }
         Command::Montecarlo {
             study,
             samples,
@@ -38,17 +77,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             json,
             threads,
         } => {
-            if let Some(t) = threads {
-                if t == 0 {
-                    return Err(AppError::BadInput(
-                        "--threads = 0: must be at least 1".into(),
-                    ));
-                }
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build_global()
-                    .map_err(|e| AppError::Failed(e.to_string()))?;
-            }
+            set_threads(threads)?;
             let s = app::load_study(&study)?;
             let opts = McOptions {
                 samples,

@@ -2,6 +2,7 @@
 //! files, runs the pure layers, writes results.
 
 pub mod montecarlo;
+pub mod tolerance;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -23,13 +24,17 @@ pub enum AppError {
     /// Something failed while running (e.g. a disk filled up).
     #[error("{0}")]
     Failed(String),
+    /// The question has no answer (e.g. no σ ≥ 0 meets a limit). Maps to exit code 3.
+    #[error("{0}")]
+    NoAnswer(String),
 }
 
 impl AppError {
-    /// Process exit code: 2 for bad input, 1 otherwise.
+    /// Process exit code: 2 for bad input, 3 for no answer, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
             AppError::BadInput(_) => 2,
+            AppError::NoAnswer(_) => 3,
             AppError::Failed(_) => 1,
         }
     }
@@ -156,7 +161,7 @@ pub fn simulate(
     Ok(report)
 }
 
-fn io_fail(path: &Path) -> impl Fn(std::io::Error) -> AppError + '_ {
+pub(crate) fn io_fail(path: &Path) -> impl Fn(std::io::Error) -> AppError + '_ {
     move |e| AppError::Failed(format!("cannot write {}: {e}", path.display()))
 }
 
@@ -219,6 +224,51 @@ fn write_simulation(
     let p = dir.join("indicators.json");
     let json = serde_json::to_string_pretty(report).expect("report serialises");
     write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))?;
+    Ok(())
+}
+
+/// A progress bar on stderr counting `unit` (hidden when `show` is false).
+pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(total);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{msg:>14}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ~{{eta}} left"
+        ))
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    b
+}
+
+/// Writes study.resolved.toml (every default written out) into `dir`.
+pub(crate) fn write_resolved_study(dir: &Path, study: &Study) -> Result<(), AppError> {
+    let p = dir.join("study.resolved.toml");
+    let header = format!(
+        "# Study {} fully resolved by ocrtol {} (every default written out).\n",
+        study.name,
+        env!("CARGO_PKG_VERSION")
+    );
+    write_atomic(&p, (header + &study.to_toml()).as_bytes()).map_err(io_fail(&p))
+}
+
+/// Removes `names` from `dir` where present (results of an earlier run).
+pub(crate) fn remove_stale(dir: &Path, names: &[&str]) -> Result<(), AppError> {
+    for n in names {
+        let p = dir.join(n);
+        match std::fs::remove_file(&p) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(AppError::Failed(format!(
+                    "cannot remove the earlier result {}: {e}",
+                    p.display()
+                )));
+            }
+        }
+    }
     Ok(())
 }
 

@@ -4,10 +4,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use super::AppError;
+use super::{AppError, progress_bar, remove_stale, write_resolved_study};
 use crate::report::files::{ensure_writable_dir, write_atomic};
 use crate::sim::{Indicators, Simulator};
 use crate::study::Study;
@@ -140,24 +139,6 @@ fn write_results(
     write_atomic(&p, json.as_bytes()).map_err(|e| fail(&p, e))
 }
 
-/// Removes `names` from `dir` where present (results of an earlier run).
-fn remove_stale(dir: &Path, names: &[&str]) -> Result<(), AppError> {
-    for n in names {
-        let p = dir.join(n);
-        match std::fs::remove_file(&p) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => {
-                return Err(AppError::Failed(format!(
-                    "cannot remove the earlier result {}: {e}",
-                    p.display()
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
 /// Runs the Monte Carlo; writes study.resolved.toml, samples.csv and summary.json to the output
 /// folder. Results of an earlier run there are removed first. While the run goes, the finished
 /// cases are kept in samples.in-progress.csv and summary.in-progress.json (`complete: false`),
@@ -170,33 +151,14 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     remove_stale(&dir, &[SAMPLES, SUMMARY, SAMPLES_RUNNING, SUMMARY_RUNNING])?;
-    let p = dir.join("study.resolved.toml");
-    let header = format!(
-        "# Study {} fully resolved by ocrtol {} (every default written out).\n",
-        study.name,
-        env!("CARGO_PKG_VERSION")
-    );
-    write_atomic(&p, (header + &study.to_toml()).as_bytes())
-        .map_err(|e| AppError::Failed(format!("cannot write {}: {e}", p.display())))?;
+    write_resolved_study(&dir, &study)?;
 
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
     let sur = AffineSurrogate::build(&sim);
     let n = study.errors.samples;
     let total = (n * study.errors.sigma_mm.len()) as u64;
-    let bar = if o.progress {
-        let b = ProgressBar::new(total);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{msg:>14} [{bar:40}] {pos}/{len} samples, {elapsed} elapsed, ~{eta} left",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar(total, "samples", o.progress);
     let mut summary = McSummary {
         study: study.name.clone(),
         tool_version: env!("CARGO_PKG_VERSION").to_string(),

@@ -139,9 +139,10 @@ fn levels(criteria: &Criteria) -> Levels {
 /// Samples per batch of the first-touch matrix product.
 const BATCH: usize = 64;
 /// Grid points of the direct resolution between the first outside touch and the cap.
-const GRID: usize = 8;
-/// Bisection stops when the bracket is narrower than this [m] (0.1 µm).
-const BISECT_TOL: f64 = 1e-7;
+const GRID: usize = 4;
+/// Bisection stops when the bracket is narrower than this [m] (1 µm, a thousandth of the mm
+/// to which σ* is reported).
+const BISECT_TOL: f64 = 1e-6;
 
 /// Standardised draws z of sample `i` of the study's error model.
 pub fn draws(errors: &ErrorSettings, nk: usize, i: usize) -> Vec<f64> {

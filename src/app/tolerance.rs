@@ -1,0 +1,480 @@
+//! `ocrtol tolerance`: the largest admissible σ of the support height errors and the ± tolerance
+//! to specify, from the exact per-sample thresholds of the affine map, with an independent
+//! confirmation Monte Carlo. Results in a folder.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{AppError, io_fail, progress_bar, remove_stale, write_resolved_study};
+use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::sim::{Indicators, Simulator};
+use crate::stats::normal::two_sided_tail;
+use crate::stats::summary::upper_bound_one_sided;
+use crate::study::{Distribution, ErrorSettings, Study};
+use crate::surrogate::{AffineSurrogate, Method, run_case};
+use crate::tolerance::search::{failing_at, sigma_star};
+use crate::tolerance::{
+    Criteria, SigmaStar, Thresholds, ToleranceError, compute_thresholds, resolve_direct,
+};
+
+/// Options of the command line that override the study.
+#[derive(Debug, Clone)]
+pub struct TolOptions {
+    /// Samples (default: the study's `errors.samples`).
+    pub samples: Option<usize>,
+    /// Output folder.
+    pub out: Option<PathBuf>,
+    /// Show progress bars on stderr.
+    pub progress: bool,
+}
+
+/// One criterion in tolerance.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct CriterionReport {
+    /// Short name: loss, std, max, min.
+    pub name: String,
+    /// Study key of the limit.
+    pub key: String,
+    /// What it requires of a section.
+    pub description: String,
+    /// Admissible exceedance probability.
+    pub limit: f64,
+    /// Samples failing just below σ*.
+    pub failing: u64,
+    /// Exceedance probability just below σ* (point estimate).
+    pub estimate: f64,
+    /// Its one-sided upper Clopper–Pearson bound.
+    pub upper_bound: f64,
+    /// Largest admissible σ of this criterion alone [mm].
+    pub sigma_star_mm: f64,
+    /// Whether `sigma_star_mm` is exact; false: it lies beyond the range resolved by direct
+    /// simulation and is an upper bound.
+    pub sigma_star_exact: bool,
+}
+
+/// The confirmation Monte Carlo at σ* with another seed.
+#[derive(Debug, Clone, Serialize)]
+pub struct Confirmation {
+    /// Seed (the study's + 1).
+    pub seed: u64,
+    /// Samples.
+    pub samples: usize,
+    /// σ [mm] (σ*).
+    pub sigma_mm: f64,
+    /// Samples simulated directly (contact lost).
+    pub direct_samples: usize,
+    /// Per criterion: failing samples, estimate and upper bound at σ*.
+    pub criteria: Vec<ConfirmedCriterion>,
+}
+
+/// One criterion of the confirmation.
+#[derive(Debug, Clone, Serialize)]
+pub struct ConfirmedCriterion {
+    /// Short name.
+    pub name: String,
+    /// Admissible exceedance probability.
+    pub limit: f64,
+    /// Samples failing at σ*.
+    pub failing: u64,
+    /// Point estimate.
+    pub estimate: f64,
+    /// One-sided upper Clopper–Pearson bound.
+    pub upper_bound: f64,
+}
+
+/// tolerance.json (and the `--json` output).
+#[derive(Debug, Clone, Serialize)]
+pub struct ToleranceReport {
+    /// Version of this file's layout.
+    pub format_version: u32,
+    /// Study name.
+    pub study: String,
+    /// ocrtol version that produced it.
+    pub tool_version: String,
+    /// How σ* was found: `exact` (sorted per-sample thresholds).
+    pub method: String,
+    /// Master seed of the samples.
+    pub seed: u64,
+    /// Samples.
+    pub samples: usize,
+    /// Indicators judged by the std and force limits: raw or filtered.
+    pub indicators: String,
+    /// Confidence of the one-sided upper bounds.
+    pub confidence: f64,
+    /// Largest admissible σ [mm]: every smaller σ is admissible.
+    pub sigma_star_mm: f64,
+    /// k of the tolerance.
+    pub k_tolerance: f64,
+    /// The tolerance to specify, ± k·σ* [mm].
+    pub tolerance_mm: f64,
+    /// Study key of the binding limit.
+    pub active_limit: String,
+    /// Every criterion just below σ*.
+    pub criteria: Vec<CriterionReport>,
+    /// Probability that one support installed with σ* falls outside ±T.
+    pub p_support_outside_tolerance: f64,
+    /// Independent Monte Carlo at σ* with seed + 1.
+    pub confirmation: Confirmation,
+    /// Samples whose thresholds needed direct simulation (prediction touching zero outside the
+    /// window below a threshold).
+    pub direct_samples: usize,
+    /// Direct simulations run for them.
+    pub direct_runs: usize,
+    /// Thresholds of those samples are resolved up to this σ [mm]; above it they are reported as
+    /// not failing (∞). Null when no sample needed it.
+    pub direct_cap_mm: Option<f64>,
+    /// Window indicators of the nominal section.
+    pub nominal: Indicators,
+    /// Wall time [s].
+    pub elapsed_s: f64,
+}
+
+/// Probability that |δ| > k·σ for one support under the study's error model.
+pub fn p_outside(errors: &ErrorSettings, k: f64) -> f64 {
+    let t = errors.truncation_sigmas;
+    match errors.distribution {
+        Distribution::Normal => two_sided_tail(k),
+        Distribution::TruncatedNormal if k >= t => 0.0,
+        Distribution::TruncatedNormal => {
+            (two_sided_tail(k) - two_sided_tail(t)) / (1.0 - two_sided_tail(t))
+        }
+        Distribution::Uniform => (1.0 - k / t).max(0.0),
+    }
+}
+
+fn check_options(study: &Study, o: &TolOptions) -> Result<Study, AppError> {
+    let mut s = study.clone();
+    if let Some(n) = o.samples {
+        if n == 0 {
+            return Err(AppError::BadInput(
+                "--samples = 0: must be at least 1".into(),
+            ));
+        }
+        s.errors.samples = n;
+    }
+    s.validate()?;
+    Ok(s)
+}
+
+const TOLERANCE: &str = "tolerance.json";
+const THRESHOLDS: &str = "thresholds.csv";
+const CURVES: &str = "curves.csv";
+
+fn mm(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.6}", v * 1e3)
+    } else {
+        "inf".into()
+    }
+}
+
+fn thresholds_csv(thr: &Thresholds, criteria: &Criteria) -> String {
+    let mut s = String::from("sample");
+    for (c, _) in &criteria.list {
+        let _ = write!(s, ",{}_mm", c.name());
+    }
+    s.push_str(",affine_until_mm,method\n");
+    for (i, t) in thr.samples.iter().enumerate() {
+        let _ = write!(s, "{i}");
+        for &v in &t.sigma {
+            let _ = write!(s, ",{}", mm(v));
+        }
+        let _ = writeln!(s, ",{},{}", mm(t.affine_until), t.method.as_str());
+    }
+    s
+}
+
+fn curves_csv(sorted: &[Vec<f64>], criteria: &Criteria, star: f64, exact_to: f64) -> String {
+    let n = sorted[0].len() as u64;
+    let mut s = String::from("sigma_mm");
+    for (c, _) in &criteria.list {
+        let _ = write!(s, ",{0}_estimate,{0}_upper_bound,{0}_limit", c.name());
+    }
+    s.push_str(",exact\n");
+    let top = 1.5 * star;
+    for j in 0..=60 {
+        let sigma = top * j as f64 / 60.0;
+        let _ = write!(s, "{:.6}", sigma * 1e3);
+        for (t, &(_, p)) in sorted.iter().zip(&criteria.list) {
+            let k = failing_at(t, sigma);
+            let _ = write!(
+                s,
+                ",{:.6e},{:.6e},{}",
+                k as f64 / n as f64,
+                upper_bound_one_sided(k, n, criteria.confidence),
+                p
+            );
+        }
+        let _ = writeln!(s, ",{}", sigma <= exact_to);
+    }
+    s
+}
+
+fn no_answer(e: ToleranceError) -> AppError {
+    AppError::NoAnswer(e.to_string())
+}
+
+/// Thresholds with every not-yet-affine threshold set to ∞ (the most optimistic σ*).
+fn optimistic(thr: &Thresholds, c: usize) -> Vec<f64> {
+    thr.samples
+        .iter()
+        .map(|s| {
+            if s.sigma[c] > s.affine_until {
+                f64::INFINITY
+            } else {
+                s.sigma[c]
+            }
+        })
+        .collect()
+}
+
+/// Runs the tolerance search; writes study.resolved.toml, thresholds.csv, curves.csv and
+/// tolerance.json (last: a folder holds a finished run exactly when it holds tolerance.json).
+pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, PathBuf), AppError> {
+    let t0 = Instant::now();
+    let study = check_options(study, o)?;
+    let sim = Simulator::new(&study.model())?;
+    let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
+    ensure_writable_dir(&dir)
+        .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
+    remove_stale(&dir, &[TOLERANCE, THRESHOLDS, CURVES])?;
+    write_resolved_study(&dir, &study)?;
+    let criteria = Criteria::new(&study.limits);
+    let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
+    let nominal = sim.indicators(&nominal_trace.force);
+    let sur = AffineSurrogate::build(&sim);
+    let n = study.errors.samples;
+
+    let bar = progress_bar(n as u64, "samples", o.progress);
+    bar.set_message("thresholds");
+    let mut thr = compute_thresholds(&sur, &criteria, &study.errors, n, &|k| bar.inc(k as u64));
+    bar.finish_and_clear();
+    // With every threshold beyond an outside touch taken as never failing, each criterion's σ*
+    // bounds its true value from above; thresholds below those decide the answer, so they are
+    // resolved directly up to the largest of them (at most 1.5 × the overall bound). Above the
+    // cap a resolved sample's threshold is reported as ∞, and curves beyond it as not exact.
+    let opt: Vec<Vec<f64>> = (0..criteria.list.len())
+        .map(|c| optimistic(&thr, c))
+        .collect();
+    let upper = sigma_star(&opt, &criteria, &nominal).map_err(no_answer)?;
+    let cap = upper
+        .criteria
+        .iter()
+        .map(|c| c.sigma_star)
+        .fold(0.0, f64::max)
+        .min(1.5 * upper.sigma_star);
+    let todo = thr
+        .samples
+        .iter()
+        .filter(|s| s.needs_direct() && s.affine_until < cap)
+        .count();
+    if todo > 0 {
+        let bar = progress_bar(todo as u64, "samples", o.progress);
+        bar.set_message("direct");
+        resolve_direct(&mut thr, &sur, &criteria, &study.errors, cap, &|k| {
+            bar.inc(k as u64)
+        });
+        bar.finish_and_clear();
+    }
+    let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
+    let star: SigmaStar = sigma_star(&per, &criteria, &nominal).map_err(no_answer)?;
+
+    // Confirmation: an independent Monte Carlo at σ* with seed + 1.
+    let mut conf_errors = study.errors.clone();
+    conf_errors.seed = study.errors.seed.wrapping_add(1);
+    let bar = progress_bar(n as u64, "samples", o.progress);
+    bar.set_message("confirmation");
+    let case = run_case(
+        &sur,
+        &conf_errors,
+        star.sigma_star * 1e3,
+        n,
+        Method::Surrogate,
+        &|k| bar.inc(k as u64),
+    );
+    bar.finish_and_clear();
+    let confirmation = Confirmation {
+        seed: conf_errors.seed,
+        samples: n,
+        sigma_mm: star.sigma_star * 1e3,
+        direct_samples: case
+            .samples
+            .iter()
+            .filter(|r| r.method == crate::surrogate::SampleMethod::Direct)
+            .count(),
+        criteria: criteria
+            .list
+            .iter()
+            .map(|&(c, p)| {
+                let k = case
+                    .samples
+                    .iter()
+                    .filter(|r| criteria.fails(c, &r.indicators))
+                    .count() as u64;
+                ConfirmedCriterion {
+                    name: c.name().into(),
+                    limit: p,
+                    failing: k,
+                    estimate: k as f64 / n as f64,
+                    upper_bound: upper_bound_one_sided(k, n as u64, criteria.confidence),
+                }
+            })
+            .collect(),
+    };
+    let k = criteria.k_tolerance;
+    let report = ToleranceReport {
+        format_version: 1,
+        study: study.name.clone(),
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+        method: "exact".into(),
+        seed: study.errors.seed,
+        samples: n,
+        indicators: if criteria.filtered { "filtered" } else { "raw" }.into(),
+        confidence: criteria.confidence,
+        sigma_star_mm: star.sigma_star * 1e3,
+        k_tolerance: k,
+        tolerance_mm: k * star.sigma_star * 1e3,
+        active_limit: star.criteria[star.active].criterion.key().into(),
+        criteria: star
+            .criteria
+            .iter()
+            .map(|c| CriterionReport {
+                name: c.criterion.name().into(),
+                key: c.criterion.key().into(),
+                description: c.criterion.describe(criteria.filtered),
+                limit: c.limit,
+                failing: c.failing,
+                estimate: c.estimate,
+                upper_bound: c.upper_bound,
+                sigma_star_mm: c.sigma_star * 1e3,
+                sigma_star_exact: c.sigma_star <= thr.direct_cap,
+            })
+            .collect(),
+        p_support_outside_tolerance: p_outside(&study.errors, k),
+        confirmation,
+        direct_samples: thr.direct_samples,
+        direct_runs: thr.direct_runs,
+        direct_cap_mm: (thr.direct_samples > 0).then_some(thr.direct_cap * 1e3),
+        nominal,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+    };
+    write_results(&dir, &thr, &criteria, &per, &report)?;
+    Ok((report, dir))
+}
+
+fn write_results(
+    dir: &Path,
+    thr: &Thresholds,
+    criteria: &Criteria,
+    per: &[Vec<f64>],
+    report: &ToleranceReport,
+) -> Result<(), AppError> {
+    let p = dir.join(THRESHOLDS);
+    write_atomic(&p, thresholds_csv(thr, criteria).as_bytes()).map_err(io_fail(&p))?;
+    let sorted: Vec<Vec<f64>> = per
+        .iter()
+        .map(|t| {
+            let mut s = t.clone();
+            s.sort_by(f64::total_cmp);
+            s
+        })
+        .collect();
+    let p = dir.join(CURVES);
+    let curves = curves_csv(
+        &sorted,
+        criteria,
+        report.sigma_star_mm * 1e-3,
+        thr.direct_cap,
+    );
+    write_atomic(&p, curves.as_bytes()).map_err(io_fail(&p))?;
+    let p = dir.join(TOLERANCE);
+    let json = serde_json::to_string_pretty(report).expect("report serialises");
+    write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))
+}
+
+/// Human-readable answer.
+pub fn tolerance_table(r: &ToleranceReport) -> String {
+    let mut t = format!(
+        "study {}: {} samples (seed {}), {} indicators, {:.0} % one-sided confidence\n",
+        r.study,
+        r.samples,
+        r.seed,
+        r.indicators,
+        r.confidence * 100.0
+    );
+    let _ = writeln!(
+        t,
+        "largest admissible σ*  {:.3} mm   (active limit: {})",
+        r.sigma_star_mm, r.active_limit
+    );
+    let _ = writeln!(
+        t,
+        "tolerance to specify   ±{:.1} mm  (k = {} × σ*; a support installed with σ* falls outside it with probability {:.2e})",
+        r.tolerance_mm, r.k_tolerance, r.p_support_outside_tolerance
+    );
+    let _ = writeln!(
+        t,
+        "{:<52} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+        "criterion (just below σ*)",
+        "limit",
+        "failing",
+        "estimate",
+        "upper bound",
+        "σ* alone",
+        "confirm est."
+    );
+    let _ = writeln!(
+        t,
+        "{:<52} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+        "", "[-]", "[samples]", "[-]", "[-]", "[mm]", "[-]"
+    );
+    for (c, k) in r.criteria.iter().zip(&r.confirmation.criteria) {
+        let _ = writeln!(
+            t,
+            "{:<52} {:>8} {:>10} {:>10.4} {:>12.4} {:>12} {:>12.4}",
+            c.description,
+            c.limit,
+            c.failing,
+            c.estimate,
+            c.upper_bound,
+            if c.sigma_star_exact {
+                format!("{:.3}", c.sigma_star_mm)
+            } else {
+                format!("≤{:.3}", c.sigma_star_mm)
+            },
+            k.estimate
+        );
+    }
+    let _ = writeln!(
+        t,
+        "confirmation: {} new samples at σ* (seed {}), {} simulated directly",
+        r.confirmation.samples, r.confirmation.seed, r.confirmation.direct_samples
+    );
+    let _ = writeln!(
+        t,
+        "thresholds needing direct simulation: {} samples, {} runs; total {:.1} s",
+        r.direct_samples, r.direct_runs, r.elapsed_s
+    );
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outside_probability_per_distribution() {
+        let mut e = ErrorSettings::default();
+        assert!((p_outside(&e, 3.0) - 0.002699796063260189).abs() < 1e-15);
+        e.distribution = Distribution::Uniform;
+        e.truncation_sigmas = 3.0;
+        assert!((p_outside(&e, 1.5) - 0.5).abs() < 1e-15);
+        assert_eq!(p_outside(&e, 3.0), 0.0);
+        e.distribution = Distribution::TruncatedNormal;
+        assert_eq!(p_outside(&e, 3.0), 0.0);
+        assert!(p_outside(&e, 2.0) > 0.0 && p_outside(&e, 2.0) < two_sided_tail(2.0));
+    }
+}

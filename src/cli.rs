@@ -22,6 +22,15 @@ pub enum Method {
     Direct,
 }
 
+/// How `tolerance` finds σ*.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TolMethod {
+    /// Exact per-sample thresholds of the affine map (default).
+    Exact,
+    /// Root search over σ, one Monte Carlo per trial σ (verification).
+    Search,
+}
+
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -46,6 +55,9 @@ pub enum Command {
         /// Samples (default: the study's `errors.samples`).
         #[arg(long)]
         samples: Option<usize>,
+        /// Exact thresholds (default) or root search.
+        #[arg(long, value_enum, default_value_t = TolMethod::Exact)]
+        method: TolMethod,
         /// Output folder (default: reports/<study name>/).
         #[arg(long)]
         out: Option<PathBuf>,

@@ -3,7 +3,7 @@ use clap::Parser;
 use ocrtol::app::montecarlo::{McOptions, montecarlo, summary_table};
 use ocrtol::app::tolerance::{TolOptions, tolerance, tolerance_table};
 use ocrtol::app::{self, AppError};
-use ocrtol::cli::{Cli, Command, Method};
+use ocrtol::cli::{Cli, Command, Method, TolMethod};
 use ocrtol::surrogate;
 
 fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
@@ -48,6 +48,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
         Command::Tolerance {
             study,
             samples,
+            method,
             out,
             json,
             threads,
@@ -56,6 +57,10 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let s = app::load_study(&study)?;
             let opts = TolOptions {
                 samples,
+                method: match method {
+                    TolMethod::Exact => app::tolerance::TolMethod::Exact,
+                    TolMethod::Search => app::tolerance::TolMethod::Search,
+                },
                 out,
                 progress: !json,
             };

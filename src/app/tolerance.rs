@@ -14,17 +14,33 @@ use crate::sim::{Indicators, Simulator};
 use crate::stats::normal::two_sided_tail;
 use crate::stats::summary::upper_bound_one_sided;
 use crate::study::{Distribution, ErrorSettings, Study};
-use crate::surrogate::{AffineSurrogate, Method, run_case};
-use crate::tolerance::search::{failing_at, sigma_star};
+use crate::surrogate::{AffineSurrogate, Method, SampleMethod, run_case};
+use crate::tolerance::root_search::search_sigma_star;
+use crate::tolerance::search::{CriterionAtSigma, failing_at, sigma_star};
 use crate::tolerance::{
     Criteria, SigmaStar, Thresholds, ToleranceError, compute_thresholds, resolve_direct,
 };
+
+/// How σ* is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TolMethod {
+    /// Sorted exact per-sample thresholds of the affine map.
+    Exact,
+    /// Root search over σ (argmin Brent), a Monte Carlo per trial σ (verification).
+    Search,
+}
+
+/// Tolerance of the root search [m] (0.001 mm, the precision σ* is reported with).
+const SEARCH_TOL: f64 = 1e-6;
 
 /// Options of the command line that override the study.
 #[derive(Debug, Clone)]
 pub struct TolOptions {
     /// Samples (default: the study's `errors.samples`).
     pub samples: Option<usize>,
+    /// Exact (default) or search.
+    pub method: TolMethod,
     /// Output folder.
     pub out: Option<PathBuf>,
     /// Show progress bars on stderr.
@@ -48,8 +64,8 @@ pub struct CriterionReport {
     pub estimate: f64,
     /// Its one-sided upper Clopper–Pearson bound.
     pub upper_bound: f64,
-    /// Largest admissible σ of this criterion alone [mm].
-    pub sigma_star_mm: f64,
+    /// Largest admissible σ of this criterion alone [mm] (exact method only).
+    pub sigma_star_mm: Option<f64>,
     /// Whether `sigma_star_mm` is exact; false: it lies beyond the range resolved by direct
     /// simulation and is an upper bound.
     pub sigma_star_exact: bool,
@@ -94,8 +110,10 @@ pub struct ToleranceReport {
     pub study: String,
     /// ocrtol version that produced it.
     pub tool_version: String,
-    /// How σ* was found: `exact` (sorted per-sample thresholds).
-    pub method: String,
+    /// How σ* was found.
+    pub method: TolMethod,
+    /// Monte Carlo runs of the root search (search method only).
+    pub search_evaluations: Option<usize>,
     /// Master seed of the samples.
     pub seed: u64,
     /// Samples.
@@ -248,39 +266,16 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let sur = AffineSurrogate::build(&sim);
     let n = study.errors.samples;
 
-    let bar = progress_bar(n as u64, "samples", o.progress);
-    bar.set_message("thresholds");
-    let mut thr = compute_thresholds(&sur, &criteria, &study.errors, n, &|k| bar.inc(k as u64));
-    bar.finish_and_clear();
-    // With every threshold beyond an outside touch taken as never failing, each criterion's σ*
-    // bounds its true value from above; thresholds below those decide the answer, so they are
-    // resolved directly up to the largest of them (at most 1.5 × the overall bound). Above the
-    // cap a resolved sample's threshold is reported as ∞, and curves beyond it as not exact.
-    let opt: Vec<Vec<f64>> = (0..criteria.list.len())
-        .map(|c| optimistic(&thr, c))
-        .collect();
-    let upper = sigma_star(&opt, &criteria, &nominal).map_err(no_answer)?;
-    let cap = upper
-        .criteria
-        .iter()
-        .map(|c| c.sigma_star)
-        .fold(0.0, f64::max)
-        .min(1.5 * upper.sigma_star);
-    let todo = thr
-        .samples
-        .iter()
-        .filter(|s| s.needs_direct() && s.affine_until < cap)
-        .count();
-    if todo > 0 {
-        let bar = progress_bar(todo as u64, "samples", o.progress);
-        bar.set_message("direct");
-        resolve_direct(&mut thr, &sur, &criteria, &study.errors, cap, &|k| {
-            bar.inc(k as u64)
-        });
-        bar.finish_and_clear();
-    }
-    let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
-    let star: SigmaStar = sigma_star(&per, &criteria, &nominal).map_err(no_answer)?;
+    let (star, thr, evaluations) = match o.method {
+        TolMethod::Exact => {
+            let (star, thr) = exact(&sur, &criteria, &study.errors, &nominal, o.progress)?;
+            (star, Some(thr), None)
+        }
+        TolMethod::Search => {
+            let (star, ev) = search(&sur, &criteria, &study.errors, o.progress)?;
+            (star, None, Some(ev))
+        }
+    };
 
     // Confirmation: an independent Monte Carlo at σ* with seed + 1.
     let mut conf_errors = study.errors.clone();
@@ -303,7 +298,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         direct_samples: case
             .samples
             .iter()
-            .filter(|r| r.method == crate::surrogate::SampleMethod::Direct)
+            .filter(|r| r.method == SampleMethod::Direct)
             .count(),
         criteria: criteria
             .list
@@ -329,7 +324,8 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         format_version: 1,
         study: study.name.clone(),
         tool_version: env!("CARGO_PKG_VERSION").into(),
-        method: "exact".into(),
+        method: o.method,
+        search_evaluations: evaluations,
         seed: study.errors.seed,
         samples: n,
         indicators: if criteria.filtered { "filtered" } else { "raw" }.into(),
@@ -349,47 +345,170 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
                 failing: c.failing,
                 estimate: c.estimate,
                 upper_bound: c.upper_bound,
-                sigma_star_mm: c.sigma_star * 1e3,
-                sigma_star_exact: c.sigma_star <= thr.direct_cap,
+                sigma_star_mm: thr.as_ref().map(|_| c.sigma_star * 1e3),
+                sigma_star_exact: thr.as_ref().is_some_and(|t| c.sigma_star <= t.direct_cap),
             })
             .collect(),
         p_support_outside_tolerance: p_outside(&study.errors, k),
         confirmation,
-        direct_samples: thr.direct_samples,
-        direct_runs: thr.direct_runs,
-        direct_cap_mm: (thr.direct_samples > 0).then_some(thr.direct_cap * 1e3),
+        direct_samples: thr.as_ref().map_or(0, |t| t.direct_samples),
+        direct_runs: thr.as_ref().map_or(0, |t| t.direct_runs),
+        direct_cap_mm: thr
+            .as_ref()
+            .filter(|t| t.direct_samples > 0)
+            .map(|t| t.direct_cap * 1e3),
         nominal,
         elapsed_s: t0.elapsed().as_secs_f64(),
     };
-    write_results(&dir, &thr, &criteria, &per, &report)?;
+    write_results(&dir, thr.as_ref(), &criteria, &report)?;
     Ok((report, dir))
+}
+
+/// σ* from the exact per-sample thresholds.
+fn exact(
+    sur: &AffineSurrogate,
+    criteria: &Criteria,
+    errors: &ErrorSettings,
+    nominal: &Indicators,
+    show: bool,
+) -> Result<(SigmaStar, Thresholds), AppError> {
+    let n = errors.samples;
+    let bar = progress_bar(n as u64, "samples", show);
+    bar.set_message("thresholds");
+    let mut thr = compute_thresholds(sur, criteria, errors, n, &|k| bar.inc(k as u64));
+    bar.finish_and_clear();
+    // With every threshold beyond an outside touch taken as never failing, each criterion's σ*
+    // bounds its true value from above; thresholds below those decide the answer, so they are
+    // resolved directly up to the largest of them (at most 1.5 × the overall bound). Above the
+    // cap a resolved sample's threshold is reported as ∞, and curves beyond it as not exact.
+    let opt: Vec<Vec<f64>> = (0..criteria.list.len())
+        .map(|c| optimistic(&thr, c))
+        .collect();
+    let upper = sigma_star(&opt, criteria, nominal).map_err(no_answer)?;
+    let cap = upper
+        .criteria
+        .iter()
+        .map(|c| c.sigma_star)
+        .fold(0.0, f64::max)
+        .min(1.5 * upper.sigma_star);
+    let todo = thr
+        .samples
+        .iter()
+        .filter(|s| s.needs_direct() && s.affine_until < cap)
+        .count();
+    if todo > 0 {
+        let bar = progress_bar(todo as u64, "samples", show);
+        bar.set_message("direct");
+        resolve_direct(&mut thr, sur, criteria, errors, cap, &|k| bar.inc(k as u64));
+        bar.finish_and_clear();
+    }
+    let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
+    let star = sigma_star(&per, criteria, nominal).map_err(no_answer)?;
+    Ok((star, thr))
+}
+
+/// Failing count of every criterion over a Monte Carlo of `errors` at σ [m].
+fn failing_counts(
+    sur: &AffineSurrogate,
+    criteria: &Criteria,
+    errors: &ErrorSettings,
+    sigma: f64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> (Vec<u64>, usize) {
+    let n = errors.samples;
+    let case = run_case(sur, errors, sigma * 1e3, n, Method::Surrogate, progress);
+    let counts = criteria
+        .list
+        .iter()
+        .map(|&(c, _)| {
+            case.samples
+                .iter()
+                .filter(|r| criteria.fails(c, &r.indicators))
+                .count() as u64
+        })
+        .collect();
+    let direct = case
+        .samples
+        .iter()
+        .filter(|r| r.method == SampleMethod::Direct)
+        .count();
+    (counts, direct)
+}
+
+/// σ* by the root search (verification path).
+fn search(
+    sur: &AffineSurrogate,
+    criteria: &Criteria,
+    errors: &ErrorSettings,
+    show: bool,
+) -> Result<(SigmaStar, usize), AppError> {
+    let n = errors.samples as u64;
+    let bar = progress_bar(0, "Monte Carlo runs", show);
+    bar.set_message("search");
+    let eval = |sigma: f64| {
+        bar.inc_length(1);
+        let c = failing_counts(sur, criteria, errors, sigma, &|_| {}).0;
+        bar.inc(1);
+        c
+    };
+    let r = search_sigma_star(&eval, n, criteria, 5e-3, SEARCH_TOL).map_err(no_answer)?;
+    bar.finish_and_clear();
+    let counts = failing_counts(sur, criteria, errors, r.sigma_star, &|_| {}).0;
+    let conf = criteria.confidence;
+    let at: Vec<CriterionAtSigma> = criteria
+        .list
+        .iter()
+        .zip(&counts)
+        .map(|(&(c, p), &k)| CriterionAtSigma {
+            criterion: c,
+            limit: p,
+            failing: k,
+            estimate: k as f64 / n as f64,
+            upper_bound: upper_bound_one_sided(k, n, conf),
+            sigma_star: f64::NAN,
+        })
+        .collect();
+    let active = at
+        .iter()
+        .enumerate()
+        .max_by(|a, b| (a.1.upper_bound - a.1.limit).total_cmp(&(b.1.upper_bound - b.1.limit)))
+        .map_or(0, |(i, _)| i);
+    Ok((
+        SigmaStar {
+            sigma_star: r.sigma_star,
+            active,
+            criteria: at,
+            samples: n,
+        },
+        r.evaluations + 1,
+    ))
 }
 
 fn write_results(
     dir: &Path,
-    thr: &Thresholds,
+    thr: Option<&Thresholds>,
     criteria: &Criteria,
-    per: &[Vec<f64>],
     report: &ToleranceReport,
 ) -> Result<(), AppError> {
-    let p = dir.join(THRESHOLDS);
-    write_atomic(&p, thresholds_csv(thr, criteria).as_bytes()).map_err(io_fail(&p))?;
-    let sorted: Vec<Vec<f64>> = per
-        .iter()
-        .map(|t| {
-            let mut s = t.clone();
-            s.sort_by(f64::total_cmp);
-            s
-        })
-        .collect();
-    let p = dir.join(CURVES);
-    let curves = curves_csv(
-        &sorted,
-        criteria,
-        report.sigma_star_mm * 1e-3,
-        thr.direct_cap,
-    );
-    write_atomic(&p, curves.as_bytes()).map_err(io_fail(&p))?;
+    if let Some(thr) = thr {
+        let p = dir.join(THRESHOLDS);
+        write_atomic(&p, thresholds_csv(thr, criteria).as_bytes()).map_err(io_fail(&p))?;
+        let sorted: Vec<Vec<f64>> = (0..criteria.list.len())
+            .map(|c| {
+                let mut s = thr.of(c);
+                s.sort_by(f64::total_cmp);
+                s
+            })
+            .collect();
+        let p = dir.join(CURVES);
+        let curves = curves_csv(
+            &sorted,
+            criteria,
+            report.sigma_star_mm * 1e-3,
+            thr.direct_cap,
+        );
+        write_atomic(&p, curves.as_bytes()).map_err(io_fail(&p))?;
+    }
     let p = dir.join(TOLERANCE);
     let json = serde_json::to_string_pretty(report).expect("report serialises");
     write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))
@@ -440,10 +559,10 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
             c.failing,
             c.estimate,
             c.upper_bound,
-            if c.sigma_star_exact {
-                format!("{:.3}", c.sigma_star_mm)
-            } else {
-                format!("≤{:.3}", c.sigma_star_mm)
+            match (c.sigma_star_mm, c.sigma_star_exact) {
+                (Some(v), true) => format!("{v:.3}"),
+                (Some(v), false) => format!("≤{v:.3}"),
+                (None, _) => "–".into(),
             },
             k.estimate
         );
@@ -453,11 +572,23 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
         "confirmation: {} new samples at σ* (seed {}), {} simulated directly",
         r.confirmation.samples, r.confirmation.seed, r.confirmation.direct_samples
     );
-    let _ = writeln!(
-        t,
-        "thresholds needing direct simulation: {} samples, {} runs; total {:.1} s",
-        r.direct_samples, r.direct_runs, r.elapsed_s
-    );
+    match r.search_evaluations {
+        Some(k) => {
+            let _ = writeln!(
+                t,
+                "root search (argmin Brent, tolerance {:.3} mm): {k} Monte Carlo runs; total {:.1} s",
+                SEARCH_TOL * 1e3,
+                r.elapsed_s
+            );
+        }
+        None => {
+            let _ = writeln!(
+                t,
+                "thresholds needing direct simulation: {} samples, {} runs; total {:.1} s",
+                r.direct_samples, r.direct_runs, r.elapsed_s
+            );
+        }
+    }
     t
 }
 

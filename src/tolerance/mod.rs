@@ -3,6 +3,7 @@
 //! Pure: no files, no terminal.
 
 pub mod limits;
+pub mod root_search;
 pub mod search;
 pub mod thresholds;
 

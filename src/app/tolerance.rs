@@ -16,9 +16,9 @@ use crate::stats::summary::upper_bound_one_sided;
 use crate::study::{Distribution, ErrorSettings, Study};
 use crate::surrogate::{AffineSurrogate, Method, SampleMethod, run_case};
 use crate::tolerance::root_search::search_sigma_star;
-use crate::tolerance::search::{CriterionAtSigma, failing_at, sigma_star};
+use crate::tolerance::search::{CriterionAtSigma, failing_at};
 use crate::tolerance::{
-    Criteria, SigmaStar, Thresholds, ToleranceError, compute_thresholds, resolve_direct,
+    Criteria, Progress, SigmaStar, Thresholds, ToleranceError, exact_sigma_star,
 };
 
 /// How σ* is found.
@@ -235,20 +235,6 @@ fn no_answer(e: ToleranceError) -> AppError {
     AppError::NoAnswer(e.to_string())
 }
 
-/// Thresholds with every not-yet-affine threshold set to ∞ (the most optimistic σ*).
-fn optimistic(thr: &Thresholds, c: usize) -> Vec<f64> {
-    thr.samples
-        .iter()
-        .map(|s| {
-            if s.sigma[c] > s.affine_until {
-                f64::INFINITY
-            } else {
-                s.sigma[c]
-            }
-        })
-        .collect()
-}
-
 /// Runs the tolerance search; writes study.resolved.toml, thresholds.csv, curves.csv and
 /// tolerance.json (last: a folder holds a finished run exactly when it holds tolerance.json).
 pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, PathBuf), AppError> {
@@ -364,6 +350,26 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     Ok((report, dir))
 }
 
+/// The command line's progress bars as a [`Progress`] observer.
+struct Bars {
+    show: bool,
+    bar: std::sync::Mutex<indicatif::ProgressBar>,
+}
+
+impl Progress for Bars {
+    fn start(&self, phase: &str, total: usize) {
+        let b = progress_bar(total as u64, "samples", self.show);
+        b.set_message(phase.to_string());
+        *self.bar.lock().expect("progress bar") = b;
+    }
+    fn inc(&self, k: usize) {
+        self.bar.lock().expect("progress bar").inc(k as u64);
+    }
+    fn finish(&self) {
+        self.bar.lock().expect("progress bar").finish_and_clear();
+    }
+}
+
 /// σ* from the exact per-sample thresholds.
 fn exact(
     sur: &AffineSurrogate,
@@ -372,39 +378,11 @@ fn exact(
     nominal: &Indicators,
     show: bool,
 ) -> Result<(SigmaStar, Thresholds), AppError> {
-    let n = errors.samples;
-    let bar = progress_bar(n as u64, "samples", show);
-    bar.set_message("thresholds");
-    let mut thr = compute_thresholds(sur, criteria, errors, n, &|k| bar.inc(k as u64));
-    bar.finish_and_clear();
-    // With every threshold beyond an outside touch taken as never failing, each criterion's σ*
-    // bounds its true value from above; thresholds below those decide the answer, so they are
-    // resolved directly up to the largest of them (at most 1.5 × the overall bound). Above the
-    // cap a resolved sample's threshold is reported as ∞, and curves beyond it as not exact.
-    let opt: Vec<Vec<f64>> = (0..criteria.list.len())
-        .map(|c| optimistic(&thr, c))
-        .collect();
-    let upper = sigma_star(&opt, criteria, nominal).map_err(no_answer)?;
-    let cap = upper
-        .criteria
-        .iter()
-        .map(|c| c.sigma_star)
-        .fold(0.0, f64::max)
-        .min(1.5 * upper.sigma_star);
-    let todo = thr
-        .samples
-        .iter()
-        .filter(|s| s.needs_direct() && s.affine_until < cap)
-        .count();
-    if todo > 0 {
-        let bar = progress_bar(todo as u64, "samples", show);
-        bar.set_message("direct");
-        resolve_direct(&mut thr, sur, criteria, errors, cap, &|k| bar.inc(k as u64));
-        bar.finish_and_clear();
-    }
-    let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
-    let star = sigma_star(&per, criteria, nominal).map_err(no_answer)?;
-    Ok((star, thr))
+    let bars = Bars {
+        show,
+        bar: std::sync::Mutex::new(indicatif::ProgressBar::hidden()),
+    };
+    exact_sigma_star(sur, criteria, errors, nominal, &bars).map_err(no_answer)
 }
 
 /// Failing count of every criterion over a Monte Carlo of `errors` at σ [m].

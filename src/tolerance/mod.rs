@@ -2,11 +2,13 @@
 //! the largest admissible σ* read off their sorted values, and the ± tolerance k·σ*.
 //! Pure: no files, no terminal.
 
+pub mod exact;
 pub mod limits;
 pub mod root_search;
 pub mod search;
 pub mod thresholds;
 
+pub use exact::{Progress, Silent, exact_sigma_star};
 pub use limits::{Criteria, Criterion};
 pub use search::{CriterionAtSigma, SigmaStar, sigma_star};
 pub use thresholds::{

@@ -1,0 +1,85 @@
+//! The exact method end to end: per-sample thresholds from the affine map, direct resolution of
+//! the thresholds that lie beyond an outside touch (only below the range that decides σ*), σ*.
+
+use super::ToleranceError;
+use super::limits::Criteria;
+use super::search::{SigmaStar, sigma_star};
+use super::thresholds::{Thresholds, compute_thresholds, resolve_direct};
+use crate::sim::Indicators;
+use crate::study::ErrorSettings;
+use crate::surrogate::AffineSurrogate;
+
+/// Observer of a long computation in phases (the command line shows it as progress bars).
+pub trait Progress: Sync {
+    /// A phase of `total` items begins.
+    fn start(&self, phase: &str, total: usize);
+    /// `k` more items are done.
+    fn inc(&self, k: usize);
+    /// The phase is over.
+    fn finish(&self);
+}
+
+/// A progress observer that ignores everything.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn start(&self, _: &str, _: usize) {}
+    fn inc(&self, _: usize) {}
+    fn finish(&self) {}
+}
+
+/// Thresholds with every not-yet-affine threshold taken as never failing (the most optimistic).
+fn optimistic(thr: &Thresholds, c: usize) -> Vec<f64> {
+    thr.samples
+        .iter()
+        .map(|s| {
+            if s.sigma[c] > s.affine_until {
+                f64::INFINITY
+            } else {
+                s.sigma[c]
+            }
+        })
+        .collect()
+}
+
+/// σ* and the per-sample thresholds of samples 0..`errors.samples`.
+///
+/// With every threshold beyond an outside touch taken as never failing, each criterion's σ*
+/// bounds its true value from above; thresholds below those decide the answer, so they are
+/// resolved by direct simulation up to the largest of them (at most 1.5 × the overall bound).
+/// Above that cap a resolved sample's threshold is reported as ∞ (`Thresholds::direct_cap`).
+pub fn exact_sigma_star(
+    sur: &AffineSurrogate,
+    criteria: &Criteria,
+    errors: &ErrorSettings,
+    nominal: &Indicators,
+    progress: &dyn Progress,
+) -> Result<(SigmaStar, Thresholds), ToleranceError> {
+    let n = errors.samples;
+    progress.start("thresholds", n);
+    let mut thr = compute_thresholds(sur, criteria, errors, n, &|k| progress.inc(k));
+    progress.finish();
+    let opt: Vec<Vec<f64>> = (0..criteria.list.len())
+        .map(|c| optimistic(&thr, c))
+        .collect();
+    let upper = sigma_star(&opt, criteria, nominal)?;
+    let cap = upper
+        .criteria
+        .iter()
+        .map(|c| c.sigma_star)
+        .fold(0.0, f64::max)
+        .min(1.5 * upper.sigma_star);
+    let todo = thr
+        .samples
+        .iter()
+        .filter(|s| s.needs_direct() && s.affine_until < cap)
+        .count();
+    if todo > 0 {
+        progress.start("direct", todo);
+        resolve_direct(&mut thr, sur, criteria, errors, cap, &|k| progress.inc(k));
+        progress.finish();
+    }
+    let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
+    let star = sigma_star(&per, criteria, nominal)?;
+    Ok((star, thr))
+}

@@ -1,0 +1,107 @@
+//! Source: issue 7's verification list; MODEL.md, "Acceptance limits and the tolerance".
+//! Setup: the paper study's section and limits (window std ≤ 0.3 × mean exceeded by at most 5 %,
+//! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds), 400 samples of seed
+//! 20240611 (few, to keep the test affordable: the logic does not depend on the count).
+//! Goal: (a) the exact σ* from the sorted per-sample thresholds equals the argmin root search's
+//! within its tolerance (1 µm) plus one µm of slack for where in its last bracket Brent stops;
+//! (b) a plain Monte Carlo with the same seed at σ*·(1 − 1e-6) satisfies every limit and one at
+//! σ*·(1 + 1e-6) violates the active one; (c) for 20 samples and each criterion, direct
+//! nonlinear simulations at 0.99·σᵢ and 1.01·σᵢ fall on either side of the limit (pass below,
+//! fail above) wherever σᵢ is finite and reached while the prediction is affine.
+
+use ocrtol::sim::{ModelSettings, Simulator};
+use ocrtol::stats::summary::upper_bound_one_sided;
+use ocrtol::study::{ErrorSettings, LimitSettings};
+use ocrtol::surrogate::{AffineSurrogate, Method, run_case};
+use ocrtol::tolerance::root_search::search_sigma_star;
+use ocrtol::tolerance::thresholds::draws;
+use ocrtol::tolerance::{Criteria, Silent, ThresholdMethod, exact_sigma_star};
+
+#[test]
+fn exact_sigma_star_equals_search_and_brute_force() {
+    let sim = Simulator::new(&ModelSettings::default()).unwrap();
+    let sur = AffineSurrogate::build(&sim);
+    let nominal = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
+    let limits = LimitSettings {
+        std_max_ratio: Some(0.3),
+        ..Default::default()
+    };
+    let criteria = Criteria::new(&limits);
+    let errors = ErrorSettings {
+        samples: 400,
+        ..Default::default()
+    };
+    let n = errors.samples;
+    let (star, thr) = exact_sigma_star(&sur, &criteria, &errors, &nominal, &Silent).unwrap();
+    eprintln!(
+        "{} samples resolved by direct simulation ({} runs)",
+        thr.direct_samples, thr.direct_runs
+    );
+    let counts = |sigma: f64| -> Vec<u64> {
+        let case = run_case(&sur, &errors, sigma * 1e3, n, Method::Surrogate, &|_| {});
+        criteria
+            .list
+            .iter()
+            .map(|&(c, _)| {
+                case.samples
+                    .iter()
+                    .filter(|r| criteria.fails(c, &r.indicators))
+                    .count() as u64
+            })
+            .collect()
+    };
+    let search = search_sigma_star(&counts, n as u64, &criteria, 5e-3, 1e-6).unwrap();
+    eprintln!(
+        "σ* exact {:.6} mm (active {}), search {:.6} mm in {} Monte Carlo runs",
+        star.sigma_star * 1e3,
+        criteria.list[star.active].0.key(),
+        search.sigma_star * 1e3,
+        search.evaluations
+    );
+    assert!((search.sigma_star - star.sigma_star).abs() <= 2e-6);
+
+    let ok = |k: &[u64]| {
+        k.iter()
+            .zip(&criteria.list)
+            .all(|(&k, &(_, p))| upper_bound_one_sided(k, n as u64, criteria.confidence) <= p)
+    };
+    let below = counts(star.sigma_star * (1.0 - 1e-6));
+    let above = counts(star.sigma_star * (1.0 + 1e-6));
+    eprintln!("failing just below σ*: {below:?}; just above: {above:?}");
+    assert!(ok(&below), "a limit is violated just below σ*");
+    assert!(!ok(&above), "every limit still holds just above σ*");
+
+    // (c) per-sample thresholds against direct simulation
+    let nk = sur.free_supports();
+    let mut checked = 0;
+    for (i, s) in thr.samples.iter().take(20).enumerate() {
+        if s.method != ThresholdMethod::Exact {
+            continue;
+        }
+        let z = draws(&errors, nk, i);
+        for (c, &(crit, _)) in criteria.list.iter().enumerate() {
+            let t = s.sigma[c];
+            if !(t.is_finite() && 1.01 * t < s.affine_until) {
+                continue;
+            }
+            let run = |sigma: f64| {
+                let off: Vec<f64> = std::iter::once(0.0)
+                    .chain(z.iter().map(|v| v * sigma))
+                    .chain(std::iter::once(0.0))
+                    .collect();
+                sim.indicators(&sim.simulate_offsets(&off).force)
+            };
+            let lo = criteria.fails(crit, &run(0.99 * t));
+            let hi = criteria.fails(crit, &run(1.01 * t));
+            assert!(
+                !lo && hi,
+                "sample {i}, {}: σᵢ = {:.4} mm",
+                crit.name(),
+                t * 1e3
+            );
+            checked += 1;
+        }
+    }
+    eprintln!("per-sample thresholds checked by direct simulation: {checked}");
+    assert!(checked >= 20, "{checked}");
+}

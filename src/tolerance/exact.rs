@@ -9,6 +9,9 @@ use crate::sim::Indicators;
 use crate::study::ErrorSettings;
 use crate::surrogate::AffineSurrogate;
 
+/// The largest σ a study accepts [m] (`errors.sigma_mm` ≤ 1000 mm).
+const MAX_SIGMA: f64 = 1.0;
+
 /// Observer of a long computation in phases (the command line shows it as progress bars).
 pub trait Progress: Sync {
     /// A phase of `total` items begins.
@@ -48,6 +51,8 @@ fn optimistic(thr: &Thresholds, c: usize) -> Vec<f64> {
 /// bounds its true value from above; thresholds below those decide the answer, so they are
 /// resolved by direct simulation up to the largest of them (at most 1.5 × the overall bound).
 /// Above that cap a resolved sample's threshold is reported as ∞ (`Thresholds::direct_cap`).
+/// When the optimistic bound is infinite (most samples leave the affine range before failing),
+/// the cap is twice the largest finite threshold or outside touch, at most 1 m.
 pub fn exact_sigma_star(
     sur: &AffineSurrogate,
     criteria: &Criteria,
@@ -63,12 +68,25 @@ pub fn exact_sigma_star(
         .map(|c| optimistic(&thr, c))
         .collect();
     let upper = sigma_star(&opt, criteria, nominal)?;
-    let cap = upper
+    let mut cap = upper
         .criteria
         .iter()
         .map(|c| c.sigma_star)
         .fold(0.0, f64::max)
         .min(1.5 * upper.sigma_star);
+    if !cap.is_finite() {
+        // Too many samples leave the affine range for the optimistic bound to be finite: resolve
+        // up to twice the largest finite threshold or outside touch (at most 1 m, the largest σ
+        // a study accepts).
+        let largest = thr
+            .samples
+            .iter()
+            .flat_map(|s| s.sigma.iter().chain(std::iter::once(&s.affine_until)))
+            .copied()
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        cap = (2.0 * largest).min(MAX_SIGMA);
+    }
     let todo = thr
         .samples
         .iter()

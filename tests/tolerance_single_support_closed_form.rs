@@ -1,0 +1,92 @@
+//! Source: issue 7, "analytic case": with one support carrying the error, δ = σ·z with z a
+//! scalar standard normal, and the force affine in δ while in contact, a section loses contact in
+//! the window exactly when z ≥ A/σ or z ≤ −B/σ, where ±A, ∓B are the offsets of that support at
+//! which the head first loses contact in the window. So P(loss | σ) = Φ(−A/σ) + Φ(−B/σ) in
+//! closed form, and the σ at which it equals p_loss_max is the exact answer.
+//! Setup: two 8 m spans (supports at 0, 8, 16 m; the middle one free), window 4–12 m, start at
+//! x = 0, otherwise MODEL.md defaults; A and B found by bisection of the *direct* nonlinear model
+//! over the offset (independent of the surrogate); p_loss_max = 0.05 at 95 % confidence; 4 000
+//! samples. The head here loses contact outside the window (near the ends) before it does in the
+//! window for about 90 % of the samples, so this case checks the direct resolution of thresholds
+//! (`tolerance_exact_search_and_brute_force` checks the exact path).
+//! Goal: the tool's σ* lies below the exact σ (it certifies an upper bound) and its true loss
+//! probability P(σ*) lies within 4 standard errors √(p(1−p)/N) below p_loss_max (the one-sided
+//! 95 % bound sits about 1.645 standard errors above the estimate; 4 leaves room for the sampling
+//! error of the estimate itself).
+
+use ocrtol::sim::{ModelSettings, Simulator};
+use ocrtol::stats::normal::phi;
+use ocrtol::study::{ErrorSettings, LimitSettings};
+use ocrtol::surrogate::AffineSurrogate;
+use ocrtol::tolerance::{Criteria, Silent, ThresholdMethod, exact_sigma_star};
+
+#[test]
+fn single_support_loss_probability_closed_form() {
+    let mut s = ModelSettings::default();
+    s.section.spans_m = Some(vec![8.0, 8.0]);
+    s.run.x_start_m = Some(0.0);
+    s.window.start_m = Some(4.0);
+    s.window.end_m = Some(12.0);
+    let sim = Simulator::new(&s).unwrap();
+    assert_eq!(sim.supports(), 3);
+    // offset d [m] of the middle support at which the window first loses contact (direct model)
+    let loses = |d: f64| {
+        let t = sim.simulate_offsets(&[0.0, d, 0.0]);
+        sim.indicators(&t.force).contact_loss
+    };
+    // ∞ when the window never loses contact in that direction (up to 2 m)
+    let edge = |sign: f64| {
+        let (mut a, mut b) = (0.0, 2.0);
+        assert!(!loses(0.0));
+        if !loses(sign * b) {
+            return f64::INFINITY;
+        }
+        while b - a > 1e-9 {
+            let m = 0.5 * (a + b);
+            if loses(sign * m) { b = m } else { a = m }
+        }
+        b
+    };
+    let (a_up, b_down) = (edge(1.0), edge(-1.0));
+    assert!(a_up.is_finite() || b_down.is_finite(), "no loss either way");
+    let p_of = |sigma: f64| phi(-a_up / sigma) + phi(-b_down / sigma);
+    let p = 0.05;
+    // exact σ with P = p, by bisection of the closed form (increasing in σ)
+    let (mut lo, mut hi) = (1e-6, 1.0);
+    while hi - lo > 1e-12 {
+        let m = 0.5 * (lo + hi);
+        if p_of(m) < p { lo = m } else { hi = m }
+    }
+    let sigma_exact = lo;
+
+    let sur = AffineSurrogate::build(&sim);
+    let nominal = sim.indicators(&sim.simulate_offsets(&[0.0; 3]).force);
+    let criteria = Criteria::new(&LimitSettings {
+        p_loss_max: p,
+        ..Default::default()
+    });
+    let errors = ErrorSettings {
+        samples: 4000,
+        ..Default::default()
+    };
+    let (star, thr) = exact_sigma_star(&sur, &criteria, &errors, &nominal, &Silent).unwrap();
+    let direct = thr
+        .samples
+        .iter()
+        .filter(|s| s.method != ThresholdMethod::Exact)
+        .count();
+    let n = errors.samples as f64;
+    let se = (p * (1.0 - p) / n).sqrt();
+    let p_star = p_of(star.sigma_star);
+    eprintln!(
+        "A = {:.3} mm, B = {:.3} mm; exact σ = {:.4} mm; tool σ* = {:.4} mm with true P = {:.5} \
+         (limit {p}, standard error {se:.5}); {direct} samples resolved directly",
+        a_up * 1e3,
+        b_down * 1e3,
+        sigma_exact * 1e3,
+        star.sigma_star * 1e3,
+        p_star
+    );
+    assert!(star.sigma_star < sigma_exact);
+    assert!(p_star > p - 4.0 * se && p_star < p, "P(σ*) = {p_star}");
+}

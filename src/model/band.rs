@@ -3,6 +3,14 @@
 //! The rail's stiffness, mass and damping matrices couple each degree of freedom only with the
 //! three following ones (two-node beam elements with two DOFs per node), so a half-bandwidth
 //! `kd = 3` band holds them exactly. No dense n×n matrix is ever formed.
+//!
+//! The factorisation is hand-written because no Rust crate offers what the solvers need: a
+//! banded LDLᵀ of a symmetric *indefinite* matrix (K − σM for a shift σ inside the spectrum)
+//! whose pivots give the Sylvester inertia (the Sturm count of eigenvalues below σ), plus the
+//! band of the inverse (Takahashi). faer and nalgebra factor dense or general sparse matrices
+//! (Cholesky, LU, Bunch–Kaufman LDLᵀ with pivoting, which destroys the band and the inertia
+//! read-out); LAPACK's banded `dpbtrf` is Cholesky, positive definite only. Without pivoting,
+//! a kd = 3 LDLᵀ costs O(n) and never leaves the band.
 
 /// Symmetric band matrix: `data[i * (kd + 1) + d] = A[i][i - d]` for `d = 0..=kd`.
 #[derive(Debug, Clone, PartialEq)]
@@ -165,6 +173,91 @@ impl SymBand {
         Some(neg)
     }
 
+    /// Sturm counts of `self − σ·other` for `W` shifts at once: entry `w` is
+    /// [`inertia_shifted`](Self::inertia_shifted) at `sigma[w]` (up to the rounding of a
+    /// reciprocal pivot instead of a division). The `W` recurrences are independent, so the
+    /// loop over them runs in SIMD lanes and overlaps the latency of each row's pivot: W counts
+    /// cost little more than one. `None` in a lane whose pivot is exactly zero or not finite.
+    pub fn inertia_shifted_multi<const W: usize>(
+        &self,
+        other: &SymBand,
+        sigma: &[f64; W],
+    ) -> [Option<usize>; W] {
+        assert!(self.kd == 3 && other.kd == 3 && other.n == self.n);
+        // Same recurrence as `inertia_shifted`, per lane, with g_k = e_k d_k (the row of D Lᵀ)
+        // and reciprocal pivots r_k = 1 / d_k.
+        let (mut r1, mut r2, mut r3) = ([1.0f64; W], [1.0f64; W], [1.0f64; W]);
+        let (mut p1, mut p2, mut q1) = ([0.0f64; W], [0.0f64; W], [0.0f64; W]);
+        let mut neg = [0usize; W];
+        let mut bad = [false; W];
+        for (a, b) in self.data.chunks_exact(4).zip(other.data.chunks_exact(4)) {
+            for w in 0..W {
+                let s = sigma[w];
+                let g3 = a[3] - s * b[3];
+                let g2 = a[2] - s * b[2] - g3 * q1[w];
+                let g1 = a[1] - s * b[1] - g3 * p2[w] - g2 * p1[w];
+                let (e3, e2, e1) = (g3 * r3[w], g2 * r2[w], g1 * r1[w]);
+                let d = a[0] - s * b[0] - g3 * e3 - g2 * e2 - g1 * e1;
+                bad[w] |= d == 0.0 || !d.is_finite();
+                neg[w] += usize::from(d < 0.0);
+                q1[w] = p1[w];
+                p1[w] = e1;
+                p2[w] = e2;
+                r3[w] = r2[w];
+                r2[w] = r1[w];
+                r1[w] = 1.0 / d;
+            }
+        }
+        std::array::from_fn(|w| (!bad[w]).then_some(neg[w]))
+    }
+
+    /// LDLᵀ factorisation of `self − σ·other` for half-bandwidth 3, without forming the
+    /// shifted matrix: the same factor as `self.combine(1.0, other, -sigma).ldlt()` up to
+    /// rounding (reciprocal pivots), about four times faster. `None` if a pivot is exactly zero
+    /// or not finite.
+    pub fn ldlt_shifted(&self, other: &SymBand, sigma: f64) -> Option<BandLdlt> {
+        assert!(self.kd == 3 && other.kd == 3 && other.n == self.n);
+        let n = self.n;
+        let mut l = vec![0.0; n * 4];
+        let mut dpiv = vec![0.0; n];
+        let mut inv_d = vec![0.0; n];
+        let (mut r1, mut r2, mut r3) = (1.0f64, 1.0f64, 1.0f64);
+        let (mut p1, mut p2, mut q1) = (0.0f64, 0.0f64, 0.0f64);
+        for (i, (a, b)) in self
+            .data
+            .chunks_exact(4)
+            .zip(other.data.chunks_exact(4))
+            .enumerate()
+        {
+            let g3 = a[3] - sigma * b[3];
+            let g2 = a[2] - sigma * b[2] - g3 * q1;
+            let g1 = a[1] - sigma * b[1] - g3 * p2 - g2 * p1;
+            let (e3, e2, e1) = (g3 * r3, g2 * r2, g1 * r1);
+            let d = a[0] - sigma * b[0] - g3 * e3 - g2 * e2 - g1 * e1;
+            if d == 0.0 || !d.is_finite() {
+                return None;
+            }
+            l[i * 4 + 1] = e1;
+            l[i * 4 + 2] = e2;
+            l[i * 4 + 3] = e3;
+            dpiv[i] = d;
+            q1 = p1;
+            p1 = e1;
+            p2 = e2;
+            r3 = r2;
+            r2 = r1;
+            r1 = 1.0 / d;
+            inv_d[i] = r1;
+        }
+        Some(BandLdlt {
+            n,
+            kd: 3,
+            l,
+            d: dpiv,
+            inv_d,
+        })
+    }
+
     /// LDLᵀ factorisation without pivoting. Returns `None` if a pivot is zero or not finite.
     pub fn ldlt(&self) -> Option<BandLdlt> {
         let (n, kd) = (self.n, self.kd);
@@ -201,6 +294,115 @@ impl SymBand {
             d: dpiv,
             inv_d,
         })
+    }
+}
+
+/// `W` independent LDLᵀ factors of `K − σ_w M` (half-bandwidth 3), one per SIMD lane, from
+/// [`SymBand::ldlt_shifted_lanes`]. Their row recurrences are independent, so factoring or
+/// solving `W` shifts at once costs about as much as one (each alone is bound by the latency
+/// of the pivot chain, not by arithmetic).
+#[derive(Debug, Clone)]
+pub struct LanesLdlt<const W: usize> {
+    /// Row i: L[i][i−1], L[i][i−2], L[i][i−3] per lane.
+    l: Vec<[[f64; W]; 3]>,
+    /// Reciprocal pivots 1 / D[i] per lane.
+    inv_d: Vec<[f64; W]>,
+    /// Number of negative pivots per lane (Sturm count below σ_w).
+    negative: [usize; W],
+}
+
+impl SymBand {
+    /// The `W` factors of `self − σ_w·other` (kd = 3) and, per lane, whether the factorisation
+    /// succeeded (no exactly zero or non-finite pivot). A failed lane holds garbage.
+    pub fn ldlt_shifted_lanes<const W: usize>(
+        &self,
+        other: &SymBand,
+        sigma: &[f64; W],
+    ) -> (LanesLdlt<W>, [bool; W]) {
+        assert!(self.kd == 3 && other.kd == 3 && other.n == self.n);
+        let n = self.n;
+        let mut l = vec![[[0.0; W]; 3]; n];
+        let mut inv_d = vec![[0.0; W]; n];
+        let (mut r1, mut r2, mut r3) = ([1.0f64; W], [1.0f64; W], [1.0f64; W]);
+        let (mut p1, mut p2, mut q1) = ([0.0f64; W], [0.0f64; W], [0.0f64; W]);
+        let mut negative = [0usize; W];
+        let mut ok = [true; W];
+        for (i, (a, b)) in self
+            .data
+            .chunks_exact(4)
+            .zip(other.data.chunks_exact(4))
+            .enumerate()
+        {
+            let mut row = [[0.0; W]; 3];
+            for w in 0..W {
+                let s = sigma[w];
+                let g3 = a[3] - s * b[3];
+                let g2 = a[2] - s * b[2] - g3 * q1[w];
+                let g1 = a[1] - s * b[1] - g3 * p2[w] - g2 * p1[w];
+                let (e3, e2, e1) = (g3 * r3[w], g2 * r2[w], g1 * r1[w]);
+                let d = a[0] - s * b[0] - g3 * e3 - g2 * e2 - g1 * e1;
+                ok[w] &= d != 0.0 && d.is_finite();
+                negative[w] += usize::from(d < 0.0);
+                row[0][w] = e1;
+                row[1][w] = e2;
+                row[2][w] = e3;
+                q1[w] = p1[w];
+                p1[w] = e1;
+                p2[w] = e2;
+                r3[w] = r2[w];
+                r2[w] = r1[w];
+                r1[w] = 1.0 / d;
+            }
+            l[i] = row;
+            inv_d[i] = r1;
+        }
+        (LanesLdlt { l, inv_d, negative }, ok)
+    }
+}
+
+impl<const W: usize> LanesLdlt<W> {
+    /// Order.
+    pub fn n(&self) -> usize {
+        self.inv_d.len()
+    }
+
+    /// Sturm count (negative pivots) of each lane.
+    pub fn negative_pivots(&self) -> [usize; W] {
+        self.negative
+    }
+
+    /// Solves (K − σ_w M) x_w = b_w in place for every lane w, with `x` interleaved by lane:
+    /// `x[i * W + w]` is entry i of lane w's vector.
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        let n = self.n();
+        let (rows, rest) = x.as_chunks_mut::<W>();
+        assert!(rows.len() == n && rest.is_empty());
+        // Forward: L y = b (rows before the first hold zero multipliers).
+        for i in 1..n {
+            let li = &self.l[i];
+            let mut acc = rows[i];
+            for d in 1..=3.min(i) {
+                let xj = rows[i - d];
+                for w in 0..W {
+                    acc[w] -= li[d - 1][w] * xj[w];
+                }
+            }
+            rows[i] = acc;
+        }
+        // Diagonal, then backward: Lᵀ x = D⁻¹ y.
+        for i in (0..n).rev() {
+            let mut acc = rows[i];
+            for w in 0..W {
+                acc[w] *= self.inv_d[i][w];
+            }
+            for d in 1..=3.min(n - 1 - i) {
+                let (ld, xk) = (&self.l[i + d][d - 1], rows[i + d]);
+                for w in 0..W {
+                    acc[w] -= ld[w] * xk[w];
+                }
+            }
+            rows[i] = acc;
+        }
     }
 }
 
@@ -403,6 +605,85 @@ mod tests {
             f.solve_in_place(&mut e);
             for i in j.saturating_sub(3)..(j + 4).min(30) {
                 assert!((z.get(i, j) - e[i]).abs() < 1e-14, "({i},{j})");
+            }
+        }
+    }
+
+    fn identity(n: usize) -> SymBand {
+        let mut eye = SymBand::zeros(n, 3);
+        for i in 0..n {
+            eye.add(i, i, 1.0);
+        }
+        eye
+    }
+
+    #[test]
+    fn multi_shift_inertia_equals_single() {
+        // Source: Sylvester's law of inertia. Setup: the 20×20 test matrix against the identity,
+        // eight shifts spread over and beyond its spectrum (diagonal 10..12, off-diagonals ≈ 2.7
+        // in sum). Goal: each lane of the multi-shift count equals the one-shift count (the
+        // shifts are not within rounding of an eigenvalue, so the counts are exact).
+        let t = test_matrix(20);
+        let eye = identity(20);
+        let sigmas = [0.0, 5.0, 7.5, 9.0, 10.5, 11.0, 14.0, 20.0];
+        let multi = t.inertia_shifted_multi(&eye, &sigmas);
+        for (s, c) in sigmas.iter().zip(multi) {
+            assert_eq!(c, t.inertia_shifted(&eye, *s), "σ = {s}");
+        }
+    }
+
+    #[test]
+    fn shifted_ldlt_equals_ldlt_of_combined_matrix() {
+        // Setup: the 40×40 test matrix minus σ·B, B a second band matrix, σ inside the spectrum
+        // (indefinite). Goal: the specialised factor solves the same system as the generic one;
+        // tolerance 1e-10 relative: the shifted matrix has condition number ~1e2, and the two
+        // factors differ only by the rounding of reciprocal pivots.
+        let a = test_matrix(40);
+        let b = test_matrix(40).combine(0.1, &identity(40), 1.0);
+        let sigma = 4.5;
+        let generic = a.combine(1.0, &b, -sigma).ldlt().unwrap();
+        let special = a.ldlt_shifted(&b, sigma).unwrap();
+        assert_eq!(generic.negative_pivots(), special.negative_pivots());
+        assert!(
+            special.negative_pivots() > 0,
+            "the shift must make it indefinite"
+        );
+        let rhs: Vec<f64> = (0..40).map(|i| (i as f64 * 0.7).cos()).collect();
+        let (mut x, mut y) = (rhs.clone(), rhs.clone());
+        generic.solve_in_place(&mut x);
+        special.solve_in_place(&mut y);
+        let scale = x.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        for (p, q) in x.iter().zip(&y) {
+            assert!((p - q).abs() <= 1e-10 * scale, "{p} vs {q}");
+        }
+    }
+
+    #[test]
+    fn lane_factors_equal_single_factors() {
+        // Setup: the 40×40 test matrix minus σ_w·B for four shifts (definite and indefinite),
+        // one right-hand side per lane. Goal: each lane solves like the one-shift factor and
+        // counts the same negative pivots; tolerance 1e-12 relative: the two use the same
+        // recurrence and the same reciprocal pivots, so only the order of subtractions in the
+        // solve differs (condition number of the shifted matrices ≤ 1e2).
+        let a = test_matrix(40);
+        let b = test_matrix(40).combine(0.1, &identity(40), 1.0);
+        let sigmas = [0.0, 0.5, 4.5, 6.0];
+        let (lanes, ok) = a.ldlt_shifted_lanes(&b, &sigmas);
+        assert_eq!(ok, [true; 4]);
+        let mut x: Vec<f64> = (0..40 * 4).map(|k| ((k * 7 % 11) as f64) - 5.0).collect();
+        let rhs = x.clone();
+        lanes.solve_in_place(&mut x);
+        for (w, &s) in sigmas.iter().enumerate() {
+            let f = a.ldlt_shifted(&b, s).unwrap();
+            assert_eq!(lanes.negative_pivots()[w], f.negative_pivots(), "σ = {s}");
+            let mut y: Vec<f64> = (0..40).map(|i| rhs[i * 4 + w]).collect();
+            f.solve_in_place(&mut y);
+            let scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for i in 0..40 {
+                assert!(
+                    (y[i] - x[i * 4 + w]).abs() <= 1e-12 * scale,
+                    "σ = {s}, row {i}"
+                );
             }
         }
     }

@@ -133,6 +133,57 @@ impl SymBand {
         }
     }
 
+    /// Y = A X for `W` vectors interleaved by lane (`x[i * W + w]`, as in [`LanesLdlt`]),
+    /// half-bandwidth 3: each row gathers its seven band entries (no scatter), so the lanes
+    /// run in SIMD.
+    pub fn mul_lanes<const W: usize>(&self, x: &[f64], y: &mut [f64]) {
+        assert_eq!(self.kd, 3);
+        let n = self.n;
+        let (xr, xrest) = x.as_chunks::<W>();
+        let (yr, yrest) = y.as_chunks_mut::<W>();
+        assert!(xr.len() == n && yr.len() == n && xrest.is_empty() && yrest.is_empty());
+        let (a, _) = self.data.as_chunks::<4>();
+        let edge = |i: usize| {
+            let mut acc = [0.0; W];
+            for j in i.saturating_sub(3)..(i + 4).min(n) {
+                let v = if j <= i { a[i][i - j] } else { a[j][j - i] };
+                for w in 0..W {
+                    acc[w] += v * xr[j][w];
+                }
+            }
+            acc
+        };
+        if n < 7 {
+            for i in 0..n {
+                yr[i] = edge(i);
+            }
+            return;
+        }
+        for i in (0..3).chain(n - 3..n) {
+            yr[i] = edge(i);
+        }
+        for i in 3..n - 3 {
+            let (c0, c1, c2, c3) = (a[i][0], a[i][1], a[i][2], a[i][3]);
+            let (u1, u2, u3) = (a[i + 1][1], a[i + 2][2], a[i + 3][3]);
+            let [xm3, xm2, xm1, x0, xp1, xp2, xp3] = [
+                &xr[i - 3],
+                &xr[i - 2],
+                &xr[i - 1],
+                &xr[i],
+                &xr[i + 1],
+                &xr[i + 2],
+                &xr[i + 3],
+            ];
+            let y = &mut yr[i];
+            for w in 0..W {
+                y[w] = c0 * x0[w]
+                    + (c1 * xm1[w] + u1 * xp1[w])
+                    + (c2 * xm2[w] + u2 * xp2[w])
+                    + (c3 * xm3[w] + u3 * xp3[w]);
+            }
+        }
+    }
+
     /// Quadratic form xᵀ A x.
     pub fn quad(&self, x: &[f64]) -> f64 {
         let mut y = vec![0.0; self.n];
@@ -319,48 +370,59 @@ impl SymBand {
         other: &SymBand,
         sigma: &[f64; W],
     ) -> (LanesLdlt<W>, [bool; W]) {
-        assert!(self.kd == 3 && other.kd == 3 && other.n == self.n);
-        let n = self.n;
-        let mut l = vec![[[0.0; W]; 3]; n];
-        let mut inv_d = vec![[0.0; W]; n];
+        let mut f = LanesLdlt::new(self.n);
+        let ok = f.factor(self, other, sigma);
+        (f, ok)
+    }
+}
+
+impl<const W: usize> LanesLdlt<W> {
+    /// Storage for factors of order `n` (all zero until [`factor`](Self::factor)).
+    pub fn new(n: usize) -> Self {
+        Self {
+            l: vec![[[0.0; W]; 3]; n],
+            inv_d: vec![[0.0; W]; n],
+            negative: [0; W],
+        }
+    }
+
+    /// Overwrites the factors with those of `k − σ_w·m` (kd = 3, order `self.n()`); returns,
+    /// per lane, whether the factorisation succeeded (no exactly zero or non-finite pivot).
+    pub fn factor(&mut self, k: &SymBand, m: &SymBand, sigma: &[f64; W]) -> [bool; W] {
+        assert!(k.kd == 3 && m.kd == 3 && m.n == k.n && k.n == self.n());
         let (mut r1, mut r2, mut r3) = ([1.0f64; W], [1.0f64; W], [1.0f64; W]);
         let (mut p1, mut p2, mut q1) = ([0.0f64; W], [0.0f64; W], [0.0f64; W]);
         let mut negative = [0usize; W];
         let mut ok = [true; W];
-        for (i, (a, b)) in self
-            .data
-            .chunks_exact(4)
-            .zip(other.data.chunks_exact(4))
-            .enumerate()
-        {
-            let mut row = [[0.0; W]; 3];
+        let rows = k.data.chunks_exact(4).zip(m.data.chunks_exact(4));
+        for ((a, b), (l, inv_d)) in rows.zip(self.l.iter_mut().zip(self.inv_d.iter_mut())) {
+            // Lane-wise arithmetic only inside the loop (so that it vectorises); the state
+            // shifts as whole arrays after it.
+            let (mut e1, mut e2, mut e3, mut d) = ([0.0; W], [0.0; W], [0.0; W], [0.0; W]);
             for w in 0..W {
                 let s = sigma[w];
                 let g3 = a[3] - s * b[3];
                 let g2 = a[2] - s * b[2] - g3 * q1[w];
                 let g1 = a[1] - s * b[1] - g3 * p2[w] - g2 * p1[w];
-                let (e3, e2, e1) = (g3 * r3[w], g2 * r2[w], g1 * r1[w]);
-                let d = a[0] - s * b[0] - g3 * e3 - g2 * e2 - g1 * e1;
-                ok[w] &= d != 0.0 && d.is_finite();
-                negative[w] += usize::from(d < 0.0);
-                row[0][w] = e1;
-                row[1][w] = e2;
-                row[2][w] = e3;
-                q1[w] = p1[w];
-                p1[w] = e1;
-                p2[w] = e2;
-                r3[w] = r2[w];
-                r2[w] = r1[w];
-                r1[w] = 1.0 / d;
+                (e3[w], e2[w], e1[w]) = (g3 * r3[w], g2 * r2[w], g1 * r1[w]);
+                d[w] = a[0] - s * b[0] - g3 * e3[w] - g2 * e2[w] - g1 * e1[w];
             }
-            l[i] = row;
-            inv_d[i] = r1;
+            for w in 0..W {
+                ok[w] &= d[w] != 0.0 && d[w].is_finite();
+                negative[w] += usize::from(d[w] < 0.0);
+            }
+            (q1, p1, p2) = (p1, e1, e2);
+            (r3, r2) = (r2, r1);
+            for w in 0..W {
+                r1[w] = 1.0 / d[w];
+            }
+            *l = [e1, e2, e3];
+            *inv_d = r1;
         }
-        (LanesLdlt { l, inv_d, negative }, ok)
+        self.negative = negative;
+        ok
     }
-}
 
-impl<const W: usize> LanesLdlt<W> {
     /// Order.
     pub fn n(&self) -> usize {
         self.inv_d.len()
@@ -377,11 +439,12 @@ impl<const W: usize> LanesLdlt<W> {
         let n = self.n();
         let (rows, rest) = x.as_chunks_mut::<W>();
         assert!(rows.len() == n && rest.is_empty());
-        // Forward: L y = b (rows before the first hold zero multipliers).
+        // Forward: L y = b. The nearest row enters last: only one multiply-add per row is on
+        // the chain of dependent rows.
         for i in 1..n {
             let li = &self.l[i];
             let mut acc = rows[i];
-            for d in 1..=3.min(i) {
+            for d in (1..=3.min(i)).rev() {
                 let xj = rows[i - d];
                 for w in 0..W {
                     acc[w] -= li[d - 1][w] * xj[w];
@@ -389,13 +452,13 @@ impl<const W: usize> LanesLdlt<W> {
             }
             rows[i] = acc;
         }
-        // Diagonal, then backward: Lᵀ x = D⁻¹ y.
+        // Diagonal, then backward: Lᵀ x = D⁻¹ y, the nearest row last again.
         for i in (0..n).rev() {
             let mut acc = rows[i];
             for w in 0..W {
                 acc[w] *= self.inv_d[i][w];
             }
-            for d in 1..=3.min(n - 1 - i) {
+            for d in (1..=3.min(n - 1 - i)).rev() {
                 let (ld, xk) = (&self.l[i + d][d - 1], rows[i + d]);
                 for w in 0..W {
                     acc[w] -= ld[w] * xk[w];
@@ -591,6 +654,20 @@ mod tests {
             for i in 0..12 {
                 assert!((ys[i] - ym[i * r + j]).abs() < 1e-13);
             }
+        }
+    }
+
+    #[test]
+    fn lane_matvec_equals_multi_matvec() {
+        // Same products as `mul_multi` up to the order of the additions: 1e-13 absolute on
+        // entries of size ~10.
+        let a = test_matrix(12);
+        let x: Vec<f64> = (0..12 * 4).map(|k| (k as f64).cos()).collect();
+        let (mut y1, mut y2) = (vec![0.0; 48], vec![0.0; 48]);
+        a.mul_multi(&x, 4, &mut y1);
+        a.mul_lanes::<4>(&x, &mut y2);
+        for (p, q) in y1.iter().zip(&y2) {
+            assert!((p - q).abs() < 1e-13);
         }
     }
 

@@ -37,6 +37,37 @@ pub enum ModelError {
         /// Which matrix.
         what: &'static str,
     },
+    /// A computed rail mode is not an eigenpair of (K, M) to the required accuracy.
+    #[error(
+        "rail mode {mode} at {freq_hz:.4} Hz: relative residual ‖Kφ − ω²Mφ‖/‖Kφ‖ = {residual:.3e} \
+         exceeds {limit:.0e}; the modal basis is not accurate enough (check the rail's stiffness \
+         and mass settings, or use run.solver = \"banded\")"
+    )]
+    ModeResidual {
+        /// Mode number, from 1 in increasing frequency.
+        mode: usize,
+        /// Its eigenfrequency [Hz].
+        freq_hz: f64,
+        /// ‖Kφ − ω²Mφ‖₂ / ‖Kφ‖₂ [-].
+        residual: f64,
+        /// The bound it exceeds [-].
+        limit: f64,
+    },
+    /// The modal solver converged to an eigenvalue outside the Sturm interval of the mode.
+    #[error(
+        "rail mode {mode}: the eigen solver converged to {freq_hz:.4} Hz, outside the interval \
+         [{lo_hz:.4}, {hi_hz:.4}) Hz that the Sturm counts give for it"
+    )]
+    ModeOutsideSlice {
+        /// Mode number, from 1 in increasing frequency.
+        mode: usize,
+        /// The frequency found [Hz].
+        freq_hz: f64,
+        /// Lower end of the interval [Hz].
+        lo_hz: f64,
+        /// Upper end of the interval [Hz].
+        hi_hz: f64,
+    },
 }
 
 pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, why: &str) -> ModelError {

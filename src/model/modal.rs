@@ -116,16 +116,17 @@ pub fn modal_basis(
             }
         }
     }
-    orthonormalise_neighbours(k, m, &mut phi, &mut omega2, &group);
+    let (mut kphi, mut mphi) = (vec![0.0; n * total], vec![0.0; n * total]);
+    orthonormalise_neighbours(k, m, &mut phi, &mut omega2, &group, &mut kphi, &mut mphi);
+    let eigen_residual = residuals_into(k, m, &phi, &omega2, &mut kphi, &mut mphi);
     let mut basis = ModalBasis {
         ndof: n,
         modes: total,
         omega2,
         phi,
         residual: SymBand::zeros(n, k.kd()),
-        eigen_residual: Vec::new(),
+        eigen_residual,
     };
-    basis.eigen_residual = mode_residuals(k, m, &basis);
     check_mode_residuals(&basis.omega2, &basis.eigen_residual)?;
     basis.residual = residual_flexibility(&kf.selected_inverse(), &basis.phi, &basis.omega2);
     Ok(basis)
@@ -148,60 +149,99 @@ fn orthonormalise_neighbours(
     phi: &mut [f64],
     omega2: &mut [f64],
     group: &[usize],
+    kphi: &mut [f64],
+    mphi: &mut [f64],
 ) {
     let r = omega2.len();
     if r == 0 {
         return;
     }
     let n = phi.len() / r;
-    let w = NEIGHBOURS;
-    let (mut kphi, mut mphi) = (vec![0.0; n * r], vec![0.0; n * r]);
-    k.mul_multi(phi, r, &mut kphi);
-    m.mul_multi(phi, r, &mut mphi);
-    // g[a * (w + 1) + d] = φ_aᵀ M φ_(a+d), likewise h with K.
+    let w = NEIGHBOURS.min(r - 1);
+    k.mul_multi(phi, r, kphi);
+    m.mul_multi(phi, r, mphi);
+    // Diagonal-major (contiguous in a, so the loops vectorise): g[d * r + a] = φ_aᵀ M φ_(a+d),
+    // likewise h with K, for d = 0..=w.
     let (mut g, mut h) = (vec![0.0; r * (w + 1)], vec![0.0; r * (w + 1)]);
     for i in 0..n {
-        let (p, kp, mp) = (
-            &phi[i * r..(i + 1) * r],
-            &kphi[i * r..(i + 1) * r],
-            &mphi[i * r..(i + 1) * r],
-        );
-        for a in 0..r {
-            for d in 0..=w.min(r - 1 - a) {
-                g[a * (w + 1) + d] += p[a] * mp[a + d];
-                h[a * (w + 1) + d] += p[a] * kp[a + d];
+        let row = i * r..(i + 1) * r;
+        let (p, kp, mp) = (&phi[row.clone()], &kphi[row.clone()], &mphi[row]);
+        for d in 0..=w {
+            let (gd, hd) = (
+                &mut g[d * r..(d + 1) * r - d],
+                &mut h[d * r..(d + 1) * r - d],
+            );
+            for a in 0..r - d {
+                gd[a] += p[a] * mp[a + d];
+                hd[a] += p[a] * kp[a + d];
             }
         }
     }
     for a in 0..r {
-        omega2[a] = h[a * (w + 1)] / g[a * (w + 1)];
+        omega2[a] = h[a] / g[a];
     }
-    // y[c * (2w + 1) + (a + w − c)]: share of φ_a in the new φ_c.
-    let y_at = |c: usize, a: usize| c * (2 * w + 1) + (a + w - c);
+    // y[o * r + a] (o = c − a + w): share of φ_c in the new φ_a.
     let mut y = vec![0.0; r * (2 * w + 1)];
     for a in 0..r {
-        y[y_at(a, a)] = 1.0 - 0.5 * (g[a * (w + 1)] - 1.0);
-        for c in a + 1..=(a + w).min(r - 1) {
+        y[w * r + a] = 1.0 - 0.5 * (g[a] - 1.0);
+    }
+    for d in 1..=w {
+        for a in 0..r - d {
+            let c = a + d;
             if group[a] == group[c] {
                 continue;
             }
-            let (gac, hac) = (g[a * (w + 1) + c - a], h[a * (w + 1) + c - a]);
+            let (gac, hac) = (g[d * r + a], h[d * r + a]);
             let yca = (hac - omega2[a] * gac) / (omega2[a] - omega2[c]);
-            y[y_at(a, c)] = yca;
-            y[y_at(c, a)] = -gac - yca;
+            y[(w + d) * r + a] = yca;
+            y[(w - d) * r + c] = -gac - yca;
         }
     }
-    let mut row = vec![0.0; r];
-    for i in 0..n {
-        let p = &mut phi[i * r..(i + 1) * r];
-        for (a, v) in row.iter_mut().enumerate() {
-            let lo = a.saturating_sub(w);
-            *v = (lo..=(a + w).min(r - 1))
-                .map(|c| p[c] * y[y_at(a, c)])
-                .sum();
+    let mut new = vec![0.0; r];
+    for p in phi.chunks_exact_mut(r) {
+        new.iter_mut()
+            .zip(p.iter().zip(&y[w * r..(w + 1) * r]))
+            .for_each(|(v, (x, f))| *v = x * f);
+        for d in 1..=w {
+            // Shares of the modes d above (o = w + d) and d below (o = w − d).
+            let (up, down) = (
+                &y[(w + d) * r..(w + d + 1) * r],
+                &y[(w - d) * r..(w - d + 1) * r],
+            );
+            for a in 0..r - d {
+                new[a] += p[a + d] * up[a];
+                new[a + d] += p[a] * down[a + d];
+            }
         }
-        p.copy_from_slice(&row);
+        p.copy_from_slice(&new);
     }
+}
+
+/// Relative residuals of the modes `phi` (row-major, `omega2.len()` columns), with scratch
+/// `kx`, `mx` of the same size as `phi`.
+fn residuals_into(
+    k: &SymBand,
+    m: &SymBand,
+    phi: &[f64],
+    omega2: &[f64],
+    kx: &mut [f64],
+    mx: &mut [f64],
+) -> Vec<f64> {
+    let r = omega2.len();
+    if r == 0 {
+        return Vec::new();
+    }
+    k.mul_multi(phi, r, kx);
+    m.mul_multi(phi, r, mx);
+    let (mut num, mut den) = (vec![0.0; r], vec![0.0; r]);
+    for (kr, mr) in kx.chunks_exact(r).zip(mx.chunks_exact(r)) {
+        for j in 0..r {
+            let e = kr[j] - omega2[j] * mr[j];
+            num[j] += e * e;
+            den[j] += kr[j] * kr[j];
+        }
+    }
+    num.iter().zip(&den).map(|(a, b)| (a / b).sqrt()).collect()
 }
 
 /// Band of K⁻¹ − Φ Ω⁻² Φᵀ [m/N] from the band of K⁻¹ (`k_inv`) and the modes.
@@ -228,13 +268,9 @@ fn residual_flexibility(k_inv: &SymBand, phi: &[f64], omega2: &[f64]) -> SymBand
 /// Relative residual ‖Kφⱼ − ω²ⱼMφⱼ‖₂ / ‖Kφⱼ‖₂ [-] of every mode of `basis`, recomputed from
 /// its shapes and eigenvalues.
 pub fn mode_residuals(k: &SymBand, m: &SymBand, basis: &ModalBasis) -> Vec<f64> {
-    let (n, r) = (basis.ndof, basis.modes);
-    let (mut kx, mut mx) = (vec![0.0; n * r], vec![0.0; n * r]);
-    k.mul_multi(&basis.phi, r, &mut kx);
-    m.mul_multi(&basis.phi, r, &mut mx);
-    (0..r)
-        .map(|j| relative_residual(&kx, &mx, basis.omega2[j], j, r))
-        .collect()
+    let len = basis.phi.len();
+    let (mut kx, mut mx) = (vec![0.0; len], vec![0.0; len]);
+    residuals_into(k, m, &basis.phi, &basis.omega2, &mut kx, &mut mx)
 }
 
 /// The residual check of issue 6: the first mode (from 1) whose relative residual
@@ -253,22 +289,6 @@ pub fn check_mode_residuals(omega2: &[f64], residual: &[f64]) -> Result<(), Mode
             limit: MAX_MODE_RESIDUAL,
         }),
     }
-}
-
-/// ‖Kx − λMx‖₂ / ‖Kx‖₂ of column `j` of the row-major `kx` = K X and `mx` = M X with `r`
-/// columns.
-fn relative_residual(kx: &[f64], mx: &[f64], lam: f64, j: usize, r: usize) -> f64 {
-    let (mut num, mut den) = (0.0, 0.0);
-    for (a, b) in kx
-        .iter()
-        .skip(j)
-        .step_by(r)
-        .zip(mx.iter().skip(j).step_by(r))
-    {
-        num += (a - lam * b) * (a - lam * b);
-        den += a * a;
-    }
-    (num / den).sqrt()
 }
 
 /// Entry `i` of the start vector of mode `j`: a deterministic pseudo-random number in
@@ -664,7 +684,7 @@ mod tests {
         // Source: definition of a mass-normalised modal basis. Setup: the paper rail, 150 Hz.
         // Goal: |ΦᵀMΦ − I| < 1e-10 (the issue's bound; measured 2.4e-12, the former solver
         // reached 1.1e-10); every mode's residual, recomputed from Φ, below
-        // MAX_MODE_RESIDUAL = 1e-8 (measured 3.6e-11) and equal to the stored one (same
+        // MAX_MODE_RESIDUAL = 1e-8 (measured 3.9e-11) and equal to the stored one (same
         // function on the same vectors).
         let rail = paper_rail();
         let b = modal_basis(&rail.k, &rail.m, 150.0, rail.ndof()).unwrap();

@@ -167,14 +167,13 @@ fn orthonormalise_neighbours(
         let row = i * r..(i + 1) * r;
         let (p, kp, mp) = (&phi[row.clone()], &kphi[row.clone()], &mphi[row]);
         for d in 0..=w {
-            let (gd, hd) = (
-                &mut g[d * r..(d + 1) * r - d],
-                &mut h[d * r..(d + 1) * r - d],
-            );
-            for a in 0..r - d {
-                gd[a] += p[a] * mp[a + d];
-                hd[a] += p[a] * kp[a + d];
-            }
+            let pa = &p[..r - d];
+            let gd = g[d * r..(d + 1) * r - d].iter_mut();
+            gd.zip(pa.iter().zip(&mp[d..]))
+                .for_each(|(s, (x, y))| *s += x * y);
+            let hd = h[d * r..(d + 1) * r - d].iter_mut();
+            hd.zip(pa.iter().zip(&kp[d..]))
+                .for_each(|(s, (x, y))| *s += x * y);
         }
     }
     for a in 0..r {
@@ -208,10 +207,14 @@ fn orthonormalise_neighbours(
                 &y[(w + d) * r..(w + d + 1) * r],
                 &y[(w - d) * r..(w - d + 1) * r],
             );
-            for a in 0..r - d {
-                new[a] += p[a + d] * up[a];
-                new[a + d] += p[a] * down[a + d];
-            }
+            let lower = new[..r - d].iter_mut();
+            lower
+                .zip(p[d..].iter().zip(up))
+                .for_each(|(v, (x, f))| *v += x * f);
+            let upper = new[d..].iter_mut();
+            upper
+                .zip(p.iter().zip(&down[d..]))
+                .for_each(|(v, (x, f))| *v += x * f);
         }
         p.copy_from_slice(&new);
     }

@@ -6,8 +6,8 @@
 //! number of modes below the cut-off and slice the λ = ω² axis until every eigenvalue sits
 //! alone in an interval far narrower than its distance to the others (or, for eigenvalues
 //! closer than 1e-6 relative, with its cluster). Each isolated eigenpair is then found by
-//! inverse iteration shifted to its interval's midpoint followed by Rayleigh-quotient
-//! iteration, eight modes at a time in SIMD lanes; a cluster by block inverse iteration with a
+//! inverse iteration shifted to its interval's midpoint, then to just below its Rayleigh
+//! quotient, eight modes at a time in SIMD lanes; a cluster by block inverse iteration with a
 //! Rayleigh–Ritz step (small dense symmetric eigenproblem, nalgebra), which keeps nearly
 //! degenerate modes M-orthonormal. Every mode's residual ‖Kφ − ω²Mφ‖ / ‖Kφ‖ is checked.
 
@@ -53,9 +53,16 @@ const LANES: usize = 8;
 /// vector's imbalance: enough for the Rayleigh quotient to land within ~1e-12 of λ.
 const MID_ITERATIONS: usize = 3;
 
-/// Inverse iterations shifted to the Rayleigh quotient: the ratio is then ~1e-10 or smaller,
-/// so two reach rounding.
-const RQ_ITERATIONS: usize = 2;
+/// Offset of the second shift below the Rayleigh quotient, as a fraction of the slice width
+/// [-]. A shift within rounding of λ makes K − σM nearly singular, and the unpivoted LDLᵀ then
+/// loses accuracy: on the Euler–Bernoulli beam of `tests/simply_supported_eigenfrequencies.rs`
+/// the fifth mode's residual is 2.5e-8 at σ = λ, 1.5e-13 at σ = λ(1 − 1e-3). Offsetting by
+/// 5 % of the width keeps the ratio to every other mode below 0.05 · 2 · SEPARATION = 1e-3.
+const RQ_OFFSET: f64 = 0.05;
+
+/// Inverse iterations at the offset Rayleigh quotient: each gains a factor 1e-3 or more, so
+/// three take the stage-one imbalance (≲ 1e-4) below rounding.
+const RQ_ITERATIONS: usize = 3;
 
 /// Block inverse iterations for a cluster, shifted one cluster width below it: the cluster's
 /// share grows by at least ~25 per iteration against the rest (SEPARATION-separated), so 12
@@ -394,7 +401,7 @@ impl LaneWork {
 }
 
 /// The eigenpairs of up to eight single-eigenvalue slices, one per SIMD lane: inverse
-/// iteration at the slice midpoints, then at the Rayleigh quotients.
+/// iteration at the slice midpoints, then just below the Rayleigh quotients.
 fn single_modes(k: &SymBand, m: &SymBand, chunk: &[Slice]) -> Result<Block, ModelError> {
     let n = k.n();
     // Spare lanes repeat the last slice; their results are dropped.
@@ -421,7 +428,7 @@ fn single_modes(k: &SymBand, m: &SymBand, chunk: &[Slice]) -> Result<Block, Mode
     let sigma = std::array::from_fn(|w| {
         let s = slice(w);
         if (s.lo..s.hi).contains(&q[w]) {
-            q[w]
+            q[w] - RQ_OFFSET * s.width()
         } else {
             s.mid()
         }
@@ -633,8 +640,8 @@ mod tests {
         // Source: the former solver (Sturm bisection of every eigenvalue to 1e-8, inverse
         // iteration), kept in `reference`. Setup: the paper rail, 150 Hz cut-off.
         // Goal: the same basis. Same mode count; eigenvalues within 1e-10 relative (the
-        // issue's bound; both are Rayleigh quotients of converged vectors, measured 8e-13);
-        // mode shapes equal up to sign within 1e-8 of the largest entry (measured 1.6e-10: the
+        // issue's bound; both are Rayleigh quotients of converged vectors, measured 7e-13);
+        // mode shapes equal up to sign within 1e-8 of the largest entry (measured 1.5e-10: the
         // former shapes are only M-orthonormal to 1.1e-10, so they cannot agree much better);
         // residual flexibility band within 1e-9 of its largest entry (measured 1.3e-10).
         let rail = paper_rail();
@@ -685,9 +692,9 @@ mod tests {
     #[test]
     fn paper_rail_modes_are_m_orthonormal_eigenpairs() {
         // Source: definition of a mass-normalised modal basis. Setup: the paper rail, 150 Hz.
-        // Goal: |ΦᵀMΦ − I| < 1e-10 (the bound; measured 2.4e-12, the former solver
+        // Goal: |ΦᵀMΦ − I| < 1e-10 (the bound; measured 2.3e-11, the former solver
         // reached 1.1e-10); every mode's residual, recomputed from Φ, below
-        // MAX_MODE_RESIDUAL = 1e-8 (measured 3.9e-11) and equal to the stored one (same
+        // MAX_MODE_RESIDUAL = 1e-8 (measured 4.5e-11) and equal to the stored one (same
         // function on the same vectors).
         let rail = paper_rail();
         let b = modal_basis(&rail.k, &rail.m, 150.0, rail.ndof()).unwrap();

@@ -12,9 +12,10 @@ use super::{AppError, io_fail, progress_bar, remove_stale, write_resolved_study}
 use crate::report::files::{ensure_writable_dir, write_atomic};
 use crate::sim::{Indicators, Simulator};
 use crate::stats::normal::two_sided_tail;
-use crate::stats::summary::upper_bound_one_sided;
+use crate::stats::summary::{quantile_sorted, upper_bound_one_sided};
 use crate::study::{Distribution, ErrorSettings, Study};
 use crate::surrogate::{AffineSurrogate, Method, SampleMethod, run_case};
+use crate::tolerance::fit::{ProbitFit, QuantileFit, fit_probit, fit_quantile};
 use crate::tolerance::root_search::search_sigma_star;
 use crate::tolerance::search::{CriterionAtSigma, failing_at};
 use crate::tolerance::{
@@ -146,6 +147,10 @@ pub struct ToleranceReport {
     pub direct_cap_mm: Option<f64>,
     /// Window indicators of the nominal section.
     pub nominal: Indicators,
+    /// Nominal window std of the judged indicators (raw or filtered) [N].
+    pub nominal_std_judged: f64,
+    /// Shape-constrained fits of the curves (clarabel); exact method only.
+    pub fits: Option<Fits>,
     /// Wall time [s].
     pub elapsed_s: f64,
 }
@@ -205,28 +210,163 @@ fn thresholds_csv(thr: &Thresholds, criteria: &Criteria) -> String {
     s
 }
 
-fn curves_csv(sorted: &[Vec<f64>], criteria: &Criteria, star: f64, exact_to: f64) -> String {
-    let n = sorted[0].len() as u64;
-    let mut s = String::from("sigma_mm");
-    for (c, _) in &criteria.list {
-        let _ = write!(s, ",{0}_estimate,{0}_upper_bound,{0}_limit", c.name());
+/// The curves over σ that tolerance.json, curves.csv and the fits use.
+struct Curves {
+    /// σ grid [m], 0 to 1.5 σ*.
+    sigma: Vec<f64>,
+    /// Failing count per criterion and grid point.
+    failing: Vec<Vec<u64>>,
+    /// Whether the grid point lies in the range resolved exactly.
+    exact: Vec<bool>,
+    /// p50 and p95 of the window std [N] (samples without an exact std count as above).
+    std_p50: Vec<f64>,
+    std_p95: Vec<f64>,
+    /// Fraction of samples without an exact std at the grid point.
+    std_unknown: Vec<f64>,
+}
+
+const GRID_POINTS: usize = 60;
+
+fn curves(thr: &Thresholds, criteria: &Criteria, star: f64) -> Curves {
+    let sorted: Vec<Vec<f64>> = (0..criteria.list.len())
+        .map(|c| {
+            let mut s = thr.of(c);
+            s.sort_by(f64::total_cmp);
+            s
+        })
+        .collect();
+    let sigma: Vec<f64> = (0..=GRID_POINTS)
+        .map(|j| 1.5 * star * j as f64 / GRID_POINTS as f64)
+        .collect();
+    let failing = sorted
+        .iter()
+        .map(|t| sigma.iter().map(|&s| failing_at(t, s)).collect())
+        .collect();
+    let n = thr.samples.len() as f64;
+    let (mut p50, mut p95, mut unknown) = (Vec::new(), Vec::new(), Vec::new());
+    for &s in &sigma {
+        let mut v: Vec<f64> = thr
+            .samples
+            .iter()
+            .map(|t| t.std_at(s).unwrap_or(f64::INFINITY))
+            .collect();
+        v.sort_by(f64::total_cmp);
+        p50.push(quantile_sorted(&v, 0.5));
+        p95.push(quantile_sorted(&v, 0.95));
+        unknown.push(v.iter().filter(|x| x.is_infinite()).count() as f64 / n);
     }
-    s.push_str(",exact\n");
-    let top = 1.5 * star;
-    for j in 0..=60 {
-        let sigma = top * j as f64 / 60.0;
+    Curves {
+        exact: sigma.iter().map(|&s| s <= thr.direct_cap).collect(),
+        sigma,
+        failing,
+        std_p50: p50,
+        std_p95: p95,
+        std_unknown: unknown,
+    }
+}
+
+/// The fits of tolerance.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct Fits {
+    /// One probit fit per criterion (None where too few σ resolve failures).
+    pub criteria: Vec<CriterionFit>,
+    /// p50 of the window std over σ.
+    pub std_p50: Option<QuantileFit>,
+    /// p95 of the window std over σ.
+    pub std_p95: Option<QuantileFit>,
+}
+
+/// The probit fit of one criterion's exceedance probability.
+#[derive(Debug, Clone, Serialize)]
+pub struct CriterionFit {
+    /// Short name.
+    pub name: String,
+    /// The fit, or why there is none.
+    pub fit: Option<ProbitFit>,
+    /// Why there is no fit.
+    pub no_fit: Option<String>,
+    /// σ [mm] at which the *fitted* probability equals the admissible one (a point estimate,
+    /// without the confidence margin of σ*, so at or above it).
+    pub fitted_sigma_mm: Option<f64>,
+}
+
+fn fits(c: &Curves, criteria: &Criteria, n: u64, star: f64, nominal_std: f64) -> Fits {
+    let exact: Vec<usize> = (0..c.sigma.len()).filter(|&j| c.exact[j]).collect();
+    let xs: Vec<f64> = exact.iter().map(|&j| c.sigma[j]).collect();
+    let per = criteria
+        .list
+        .iter()
+        .zip(&c.failing)
+        .map(|(&(cr, p), k)| {
+            let ks: Vec<u64> = exact.iter().map(|&j| k[j]).collect();
+            match fit_probit(&xs, &ks, n, star) {
+                Ok(f) => CriterionFit {
+                    name: cr.name().into(),
+                    fitted_sigma_mm: f.sigma_at(p, 1.5 * star).map(|s| s * 1e3),
+                    fit: Some(f),
+                    no_fit: None,
+                },
+                Err(e) => CriterionFit {
+                    name: cr.name().into(),
+                    fit: None,
+                    no_fit: Some(e),
+                    fitted_sigma_mm: None,
+                },
+            }
+        })
+        .collect();
+    let q = |v: &[f64]| {
+        let ys: Vec<f64> = exact.iter().map(|&j| v[j]).collect();
+        fit_quantile(&xs, &ys, nominal_std).ok()
+    };
+    Fits {
+        criteria: per,
+        std_p50: q(&c.std_p50),
+        std_p95: q(&c.std_p95),
+    }
+}
+
+fn curves_csv(c: &Curves, criteria: &Criteria, n: u64, f: &Fits) -> String {
+    let mut s = String::from("sigma_mm");
+    for (cr, _) in &criteria.list {
+        let _ = write!(
+            s,
+            ",{0}_failing,{0}_estimate,{0}_upper_bound,{0}_limit,{0}_fit,{0}_fit_model_based",
+            cr.name()
+        );
+    }
+    s.push_str(",std_p50_n,std_p95_n,std_unknown_fraction,std_p50_fit_n,std_p95_fit_n,exact\n");
+    for j in 0..c.sigma.len() {
+        let sigma = c.sigma[j];
         let _ = write!(s, "{:.6}", sigma * 1e3);
-        for (t, &(_, p)) in sorted.iter().zip(&criteria.list) {
-            let k = failing_at(t, sigma);
+        for ((&(_, p), k), cf) in criteria.list.iter().zip(&c.failing).zip(&f.criteria) {
+            let k = k[j];
+            let fit = cf
+                .fit
+                .as_ref()
+                .map_or(String::new(), |f| format!("{:.6e}", f.p(sigma)));
             let _ = write!(
                 s,
-                ",{:.6e},{:.6e},{}",
+                ",{k},{:.6e},{:.6e},{p},{fit},{}",
                 k as f64 / n as f64,
                 upper_bound_one_sided(k, n, criteria.confidence),
-                p
+                k == 0 && cf.fit.is_some()
             );
         }
-        let _ = writeln!(s, ",{}", sigma <= exact_to);
+        let qf = |q: &Option<QuantileFit>| {
+            q.as_ref()
+                .map_or(String::new(), |q| format!("{:.6}", q.at(sigma)))
+        };
+        let _ = writeln!(
+            s,
+            ",{:.6},{:.6},{:.6},{},{},{}",
+            c.std_p50[j],
+            c.std_p95[j],
+            c.std_unknown[j],
+            qf(&f.std_p50),
+            qf(&f.std_p95),
+            c.exact[j]
+        );
     }
     s
 }
@@ -306,7 +446,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
             .collect(),
     };
     let k = criteria.k_tolerance;
-    let report = ToleranceReport {
+    let mut report = ToleranceReport {
         format_version: 1,
         study: study.name.clone(),
         tool_version: env!("CARGO_PKG_VERSION").into(),
@@ -344,9 +484,34 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
             .filter(|t| t.direct_samples > 0)
             .map(|t| t.direct_cap * 1e3),
         nominal,
+        nominal_std_judged: if criteria.filtered {
+            nominal.filtered_std
+        } else {
+            nominal.std
+        },
+        fits: None,
         elapsed_s: t0.elapsed().as_secs_f64(),
     };
-    write_results(&dir, thr.as_ref(), &criteria, &report)?;
+    let cf = thr.as_ref().map(|t| {
+        let c = curves(t, &criteria, star.sigma_star);
+        let f = fits(
+            &c,
+            &criteria,
+            n as u64,
+            star.sigma_star,
+            report.nominal_std_judged,
+        );
+        (c, f)
+    });
+    report.fits = cf.as_ref().map(|(_, f)| f.clone());
+    report.elapsed_s = t0.elapsed().as_secs_f64();
+    write_results(
+        &dir,
+        thr.as_ref(),
+        &criteria,
+        cf.as_ref().map(|(c, f)| (c, f)),
+        &report,
+    )?;
     Ok((report, dir))
 }
 
@@ -466,26 +631,17 @@ fn write_results(
     dir: &Path,
     thr: Option<&Thresholds>,
     criteria: &Criteria,
+    curves: Option<(&Curves, &Fits)>,
     report: &ToleranceReport,
 ) -> Result<(), AppError> {
     if let Some(thr) = thr {
         let p = dir.join(THRESHOLDS);
         write_atomic(&p, thresholds_csv(thr, criteria).as_bytes()).map_err(io_fail(&p))?;
-        let sorted: Vec<Vec<f64>> = (0..criteria.list.len())
-            .map(|c| {
-                let mut s = thr.of(c);
-                s.sort_by(f64::total_cmp);
-                s
-            })
-            .collect();
+    }
+    if let Some((c, f)) = curves {
         let p = dir.join(CURVES);
-        let curves = curves_csv(
-            &sorted,
-            criteria,
-            report.sigma_star_mm * 1e-3,
-            thr.direct_cap,
-        );
-        write_atomic(&p, curves.as_bytes()).map_err(io_fail(&p))?;
+        let text = curves_csv(c, criteria, report.samples as u64, f);
+        write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
     }
     let p = dir.join(TOLERANCE);
     let json = serde_json::to_string_pretty(report).expect("report serialises");
@@ -544,6 +700,43 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
             },
             k.estimate
         );
+    }
+    if let Some(f) = &r.fits {
+        for c in &f.criteria {
+            match (&c.fit, c.fitted_sigma_mm) {
+                (Some(pf), s) => {
+                    let _ = writeln!(
+                        t,
+                        "fit of {} (clarabel, {}, {} points, rms {:.3} probit units): fitted probability reaches its limit at σ = {}",
+                        c.name,
+                        pf.fit.status,
+                        pf.fit.points,
+                        pf.fit.rms_residual,
+                        s.map_or("– (beyond the fitted range)".into(), |v| format!(
+                            "{v:.3} mm (point estimate, no confidence margin)"
+                        ))
+                    );
+                }
+                (None, _) => {
+                    let _ = writeln!(
+                        t,
+                        "fit of {}: none ({})",
+                        c.name,
+                        c.no_fit.as_deref().unwrap_or("")
+                    );
+                }
+            }
+        }
+        if let Some(q) = &f.std_p95 {
+            let _ = writeln!(
+                t,
+                "fit of the window-std p95: {:.3} N + {:.1} N/m·σ + {:.0} N/m²·σ² (rms {:.3} N)",
+                q.fit.coefficients[0],
+                q.fit.coefficients[1],
+                q.fit.coefficients[2],
+                q.fit.rms_residual
+            );
+        }
     }
     let _ = writeln!(
         t,

@@ -3,6 +3,7 @@
 //! Pure: no files, no terminal.
 
 pub mod exact;
+pub mod fit;
 pub mod limits;
 pub mod root_search;
 pub mod search;

@@ -49,6 +49,17 @@ pub struct SampleThresholds {
     pub affine_until: f64,
     /// How they were obtained.
     pub method: ThresholdMethod,
+    /// Window mean and variance along σ (raw or filtered, as the criteria judge), exact while
+    /// σ is below both `affine_until` and the window-loss threshold.
+    pub moments: AffineMoments,
+}
+
+impl SampleThresholds {
+    /// Window std [N] at σ [m] while exact, None beyond (contact lost in the window, or the
+    /// prediction touched zero outside it).
+    pub fn std_at(&self, sigma: f64) -> Option<f64> {
+        (sigma < self.affine_until && sigma < self.sigma[0]).then(|| self.moments.std(sigma))
+    }
 }
 
 /// Thresholds of every sample, ordered by sample id.
@@ -175,10 +186,14 @@ pub fn compute_thresholds(
             let out: Vec<SampleThresholds> = zs
                 .iter()
                 .zip(&touches)
-                .map(|(z, t)| SampleThresholds {
-                    sigma: affine_thresholds(criteria, t, &moments.along(z)),
-                    affine_until: t.loss_outside,
-                    method: ThresholdMethod::Exact,
+                .map(|(z, t)| {
+                    let m = moments.along(z);
+                    SampleThresholds {
+                        sigma: affine_thresholds(criteria, t, &m),
+                        affine_until: t.loss_outside,
+                        method: ThresholdMethod::Exact,
+                        moments: m,
+                    }
                 })
                 .collect();
             progress(chunk.len());

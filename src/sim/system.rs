@@ -44,7 +44,7 @@ pub struct ModelSettings {
 /// Rail solver data.
 #[derive(Debug, Clone)]
 pub(crate) enum Backend {
-    Modal(ModalData),
+    Modal(Box<ModalData>),
     Banded(Box<BandedData>),
 }
 
@@ -168,7 +168,7 @@ impl Simulator {
             Solver::Banded => Backend::Banded(Box::new(BandedData::new(&rail, coeffs)?)),
             Solver::Modal => {
                 let basis = modal_basis(&rail.k, &rail.m, s.run.modal_cutoff_hz, rail.ndof())?;
-                Backend::Modal(ModalData::new(basis, rail.rayleigh, coeffs))
+                Backend::Modal(Box::new(ModalData::new(basis, rail.rayleigh, coeffs)))
             }
         };
         let pan = PanStep::new(&Pantograph::new(&s.pantograph), coeffs);

@@ -63,6 +63,7 @@ pub fn two_sided_tail(k: f64) -> f64 {
 
 /// Inverse of Φ for p in (0, 1): Acklam's rational approximation (relative error < 1.2e-9)
 /// refined by one Halley step on Φ, to ~1e-15; ±∞ at 0 and 1, NaN outside.
+#[allow(clippy::excessive_precision)] // the published coefficients, as printed
 pub fn inv_phi(p: f64) -> f64 {
     if !(0.0..=1.0).contains(&p) || p.is_nan() {
         return f64::NAN;

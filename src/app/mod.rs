@@ -227,6 +227,21 @@ fn write_simulation(
     Ok(())
 }
 
+/// The study with `--samples` applied (≥ 1), validated.
+pub(crate) fn with_samples(study: &Study, samples: Option<usize>) -> Result<Study, AppError> {
+    let mut s = study.clone();
+    if let Some(n) = samples {
+        if n == 0 {
+            return Err(AppError::BadInput(
+                "--samples = 0: must be at least 1".into(),
+            ));
+        }
+        s.errors.samples = n;
+    }
+    s.validate()?;
+    Ok(s)
+}
+
 /// A progress bar on stderr counting `unit` (hidden when `show` is false).
 pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> indicatif::ProgressBar {
     if !show {

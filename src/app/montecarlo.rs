@@ -63,15 +63,7 @@ pub struct SurrogateInfo {
 }
 
 fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
-    let mut s = study.clone();
-    if let Some(n) = o.samples {
-        if n == 0 {
-            return Err(AppError::BadInput(
-                "--samples = 0: must be at least 1".into(),
-            ));
-        }
-        s.errors.samples = n;
-    }
+    let mut s = super::with_samples(study, o.samples)?;
     if let Some(list) = &o.sigma_mm {
         for &v in list {
             if !(v.is_finite() && v >= 0.0) {

@@ -168,20 +168,6 @@ pub fn p_outside(errors: &ErrorSettings, k: f64) -> f64 {
     }
 }
 
-fn check_options(study: &Study, o: &TolOptions) -> Result<Study, AppError> {
-    let mut s = study.clone();
-    if let Some(n) = o.samples {
-        if n == 0 {
-            return Err(AppError::BadInput(
-                "--samples = 0: must be at least 1".into(),
-            ));
-        }
-        s.errors.samples = n;
-    }
-    s.validate()?;
-    Ok(s)
-}
-
 const TOLERANCE: &str = "tolerance.json";
 const THRESHOLDS: &str = "thresholds.csv";
 const CURVES: &str = "curves.csv";
@@ -379,7 +365,7 @@ fn no_answer(e: ToleranceError) -> AppError {
 /// tolerance.json (last: a folder holds a finished run exactly when it holds tolerance.json).
 pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, PathBuf), AppError> {
     let t0 = Instant::now();
-    let study = check_options(study, o)?;
+    let study = super::with_samples(study, o.samples)?;
     let sim = Simulator::new(&study.model())?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     ensure_writable_dir(&dir)
@@ -484,11 +470,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
             .filter(|t| t.direct_samples > 0)
             .map(|t| t.direct_cap * 1e3),
         nominal,
-        nominal_std_judged: if criteria.filtered {
-            nominal.filtered_std
-        } else {
-            nominal.std
-        },
+        nominal_std_judged: criteria.judged(&nominal).1,
         fits: None,
         elapsed_s: t0.elapsed().as_secs_f64(),
     };

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::affine::{AffineSurrogate, SampleMethod, SampleResult};
-use crate::stats::sampling::standard_draws;
+use crate::stats::sampling::sample_draws;
 use crate::stats::summary::{Distribution as Dist, clopper_pearson, describe};
 use crate::study::ErrorSettings;
 
@@ -49,16 +49,10 @@ pub fn run_case(
     let nk = sur.free_supports();
     let sigma = sigma_mm * 1e-3;
     let draw = |i: usize| -> Vec<f64> {
-        standard_draws(
-            errors.seed,
-            i as u64,
-            nk,
-            errors.distribution,
-            errors.truncation_sigmas,
-        )
-        .iter()
-        .map(|v| v * sigma)
-        .collect()
+        sample_draws(errors, nk, i)
+            .iter()
+            .map(|v| v * sigma)
+            .collect()
     };
     let ids: Vec<usize> = (0..n).collect();
     let samples: Vec<SampleResult> = ids

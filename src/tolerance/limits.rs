@@ -93,13 +93,9 @@ impl Criteria {
         }
     }
 
-    /// Whether a section with window indicators `ind` fails criterion `c`. A section that loses
-    /// contact in the window fails every criterion.
-    pub fn fails(&self, c: Criterion, ind: &Indicators) -> bool {
-        if ind.contact_loss {
-            return true;
-        }
-        let (mean, std, max, min) = if self.filtered {
+    /// The judged (mean, std, max, min) [N] of `ind`: raw or filtered as the study says.
+    pub fn judged(&self, ind: &Indicators) -> (f64, f64, f64, f64) {
+        if self.filtered {
             (
                 ind.filtered_mean,
                 ind.filtered_std,
@@ -108,7 +104,16 @@ impl Criteria {
             )
         } else {
             (ind.mean, ind.std, ind.max, ind.min)
-        };
+        }
+    }
+
+    /// Whether a section with window indicators `ind` fails criterion `c`. A section that loses
+    /// contact in the window fails every criterion.
+    pub fn fails(&self, c: Criterion, ind: &Indicators) -> bool {
+        if ind.contact_loss {
+            return true;
+        }
+        let (mean, std, max, min) = self.judged(ind);
         match c {
             Criterion::Loss => false,
             Criterion::StdAbs(s) => std > s,

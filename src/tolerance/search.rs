@@ -142,16 +142,7 @@ pub fn sigma_star(
 }
 
 fn nominal_failure(c: Criterion, criteria: &Criteria, nom: &Indicators) -> String {
-    let (mean, std, max, min) = if criteria.filtered {
-        (
-            nom.filtered_mean,
-            nom.filtered_std,
-            nom.filtered_max,
-            nom.filtered_min,
-        )
-    } else {
-        (nom.mean, nom.std, nom.max, nom.min)
-    };
+    let (mean, std, max, min) = criteria.judged(nom);
     let what = match c {
         Criterion::Loss => "the nominal section loses contact in the window".to_string(),
         Criterion::StdAbs(s) => format!("the nominal window std {std:.3} N already exceeds {s} N"),

@@ -15,7 +15,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::limits::{Criteria, Criterion};
-use crate::stats::sampling::standard_draws;
 use crate::study::ErrorSettings;
 use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, Touches};
 
@@ -156,15 +155,7 @@ const GRID: usize = 4;
 const BISECT_TOL: f64 = 1e-6;
 
 /// Standardised draws z of sample `i` of the study's error model.
-pub fn draws(errors: &ErrorSettings, nk: usize, i: usize) -> Vec<f64> {
-    standard_draws(
-        errors.seed,
-        i as u64,
-        nk,
-        errors.distribution,
-        errors.truncation_sigmas,
-    )
-}
+pub use crate::stats::sampling::sample_draws as draws;
 
 /// Affine thresholds of samples 0..n, in parallel over batches; `progress(done)` after each batch.
 pub fn compute_thresholds(

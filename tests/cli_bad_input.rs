@@ -54,6 +54,16 @@ fn window_outside_section() {
 }
 
 #[test]
+fn bad_start_keys() {
+    bad_study("runin", "[run]\nrun_in_m = -1.0\n", &["run.run_in_m", "-1"]);
+    bad_study(
+        "iv",
+        "[run]\ninitial_velocity = \"sideways\"\n",
+        &["initial_velocity", "sideways", "moving-load"],
+    );
+}
+
+#[test]
 fn non_positive_time_step() {
     bad_study("dt", "[run]\ndt_ms = -0.5\n", &["run.dt_ms", "-0.5"]);
     bad_study("dt0", "[run]\ndt_ms = 0.0\n", &["run.dt_ms", "0"]);

@@ -115,6 +115,26 @@ fn start_transient_at_sigma_10_mm() {
             f.p_loss_any
         );
     }
+    let xs = |f: &Figures| {
+        f.early
+            .iter()
+            .map(|e| format!("{}@{:.1} m", e.0, e.1))
+            .collect::<Vec<_>>()
+    };
+    eprintln!(
+        "first losses within the run-in, moving-load start: {:?}",
+        xs(&moving)
+    );
+    let kept: Vec<usize> = moving.early.iter().map(|e| e.0).collect();
+    eprintln!(
+        "the same samples at rest: {:?}",
+        xs(&rest)
+            .into_iter()
+            .zip(&rest.early)
+            .filter(|(_, e)| kept.contains(&e.0))
+            .map(|(s, _)| s)
+            .collect::<Vec<_>>()
+    );
     let worst = rest
         .first200
         .iter()

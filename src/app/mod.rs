@@ -258,8 +258,16 @@ pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> indicatif::Pro
     b
 }
 
-/// Writes study.resolved.toml (every default written out) into `dir`.
-pub(crate) fn write_resolved_study(dir: &Path, study: &Study) -> Result<(), AppError> {
+/// Writes study.resolved.toml (every default written out, and the start position and run-in
+/// that `sim` derived) into `dir`.
+pub(crate) fn write_resolved_study(
+    dir: &Path,
+    study: &Study,
+    sim: &Simulator,
+) -> Result<(), AppError> {
+    let mut study = study.clone();
+    study.run.x_start_m = Some(sim.x_start);
+    study.run.run_in_m = Some(sim.run_in);
     let p = dir.join("study.resolved.toml");
     let header = format!(
         "# Study {} fully resolved by ocrtol {} (every default written out).\n",

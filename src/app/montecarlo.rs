@@ -143,7 +143,7 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     remove_stale(&dir, &[SAMPLES, SUMMARY, SAMPLES_RUNNING, SUMMARY_RUNNING])?;
-    write_resolved_study(&dir, &study)?;
+    write_resolved_study(&dir, &study, &sim)?;
 
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);

@@ -371,7 +371,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     remove_stale(&dir, &[TOLERANCE, THRESHOLDS, CURVES])?;
-    write_resolved_study(&dir, &study)?;
+    write_resolved_study(&dir, &study, &sim)?;
     let criteria = Criteria::new(&study.limits);
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);

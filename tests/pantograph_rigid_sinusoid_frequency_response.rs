@@ -30,12 +30,19 @@
 //! M a₁ + (1+α)(C v₁ + K z₁) − α(C v₀ + K z₀) = (1+α) f₁ − α f₀ becomes one complex 3×3 system
 //! (for Newmark it is the continuous one at ω', also asserted, to 1e-12). Anything above
 //! rounding and the 1e-11 transient residue is an error in the stepping or the contact law.
+//! (c) The same through the production time loop of `src/sim/run.rs` (start procedure with the
+//! moving-load state, contact law inside the step, pantograph stepping): `verify::rigid_rail_force`
+//! replaces only the rail by a rigid one whose height is a nodal (w, θ = w′) sinusoid interpolated
+//! by the element shape functions (Euler–Bernoulli limit, 0.05 m elements: cubic Hermite error
+//! (2πh/λ)⁴/384 ≤ 5e-5 of the amplitude at the shortest λ = 0.83 m), at 130 and 60 km/h, for 2,
+//! 12.5 and 20 Hz: within 0.5 % of the continuous closed form.
 
 use nalgebra::{Complex, Matrix3, Matrix6, Vector3};
 use ocrtol::model::{Pantograph, PantographSettings};
 use ocrtol::sim::Integrator;
 use ocrtol::sim::newmark::Coeffs;
-use ocrtol::sim::verify::pantograph_on_rigid_rail;
+use ocrtol::sim::verify::{pantograph_on_rigid_rail, rigid_rail_force};
+use ocrtol::sim::{ModelSettings, Simulator, Solver};
 use std::f64::consts::PI;
 
 const KP: f64 = 50e3;
@@ -193,6 +200,64 @@ fn contact_force_matches_closed_form_frequency_response() {
                 err_disc < 1e-6,
                 "{name}, {f_hz} Hz: {err_disc:e} vs discrete closed form"
             );
+        }
+    }
+}
+
+/// A straight section long enough for `duration` [s] at `speed_kmh`, run through the production
+/// loop with a rigid rail (the FE rail is only needed for the contact shapes).
+fn long_rigid_section(speed_kmh: f64, duration: f64) -> Simulator {
+    let v = speed_kmh / 3.6;
+    let spans = (v * duration / 8.0).ceil() as usize + 2;
+    let mut s = ModelSettings::default();
+    s.section.spans_m = Some(vec![8.0; spans]);
+    s.rail.shear_factor = 1e9; // Euler–Bernoulli limit: Hermite interpolation of the profile
+    s.rail.element_length_m = 0.05;
+    s.run.speed_kmh = speed_kmh;
+    s.run.x_start_m = Some(0.0);
+    s.run.solver = Solver::Banded; // no modal basis: the rail is replaced anyway
+    s.window.start_m = Some(0.0);
+    s.window.end_m = Some(8.0 * spans as f64);
+    Simulator::new(&s).unwrap()
+}
+
+#[test]
+fn production_loop_on_rigid_rail_matches_closed_form() {
+    let p = Pantograph::new(&PantographSettings::default());
+    for speed_kmh in [130.0, 60.0] {
+        let sim = long_rigid_section(speed_kmh, WAIT + FIT + 0.5);
+        let v = sim.speed;
+        for f in [2.0, 12.5, 20.0] {
+            let w = 2.0 * PI * f;
+            let h = response(&p, w);
+            let a = F_AMP / h.norm();
+            let lambda = v / f;
+            let k = 2.0 * PI / lambda;
+            let mut profile = vec![0.0; sim.rail.ndof()];
+            for (node, &x) in sim.rail.mesh.node_x.iter().enumerate() {
+                // x_c(t) = v t from x = 0, so r(t) = a sin(ωt)
+                profile[2 * node] = a * (k * x).sin();
+                profile[2 * node + 1] = a * k * (k * x).cos();
+            }
+            let force = rigid_rail_force(&sim, &profile);
+            let n0 = (WAIT / DT).round() as usize;
+            let per = (1.0 / (f * DT)).round() as usize;
+            let n1 = n0 + per * ((FIT / DT) as usize / per);
+            assert!(n1 < force.len(), "section too short");
+            let fmin = force.iter().cloned().fold(f64::INFINITY, f64::min);
+            let (_, got) = fit(&force, w, n0, n1);
+            let want = h * a;
+            let err = (got - want).norm() / want.norm();
+            eprintln!(
+                "production loop, {speed_kmh} km/h, f = {f} Hz (λ = {lambda:.3} m): |F| = {:.4} N \
+                 (closed form {:.4} N), phase {:.5} rad ({:.5}), error {err:.2e}, min force {fmin:.1} N",
+                got.norm(),
+                want.norm(),
+                got.arg(),
+                want.arg()
+            );
+            assert!(fmin > 50.0, "contact nearly lost: {fmin} N");
+            assert!(err < 5e-3, "{speed_kmh} km/h, {f} Hz: {err}");
         }
     }
 }

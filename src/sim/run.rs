@@ -114,7 +114,11 @@ impl Simulator {
         }
     }
 
-    fn run_with<R: RailLanes>(&self, mut rail: R, inp: &LaneInputs) -> (Trace, Vec<Snapshot>) {
+    pub(crate) fn run_with<R: RailLanes>(
+        &self,
+        mut rail: R,
+        inp: &LaneInputs,
+    ) -> (Trace, Vec<Snapshot>) {
         let r = rail.lanes();
         let kp = self.kp;
         let mut pan = PanLanes::new(&self.pan, r);

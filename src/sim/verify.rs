@@ -9,7 +9,9 @@ use super::banded::{BandedData, BandedLanes};
 use super::lanes::RailLanes;
 use super::newmark::Coeffs;
 use super::pantograph::{PanLanes, PanStep};
-use super::run::ContactLaw;
+use super::run::{ContactLaw, LaneInputs};
+use super::system::Simulator;
+use crate::model::ContactShape;
 use crate::model::pantograph::mul3;
 use crate::model::{ModelError, Pantograph, RailModel};
 
@@ -198,4 +200,57 @@ pub fn pantograph_free_vibration(
         out.z.push(zs(&pan));
     }
     out
+}
+
+/// A rigid rail for the verification tests: no deflection, no dynamics, no compliance. Run
+/// through the production time loop, the contact point sees only the prescribed static profile.
+struct RigidLanes {
+    r: usize,
+}
+
+impl RailLanes for RigidLanes {
+    fn lanes(&self) -> usize {
+        self.r
+    }
+    fn state_len(&self) -> usize {
+        0
+    }
+    fn save(&self, _: &mut Vec<f64>) {}
+    fn load(&mut self, _: &[f64]) {}
+    fn set_rest(&mut self) {}
+    fn static_compliance(&self, _: &ContactShape) -> f64 {
+        0.0
+    }
+    fn set_static(&mut self, _: &ContactShape, _: &[f64]) {}
+    fn set_moving(&mut self, _: &ContactShape, _: &[f64], _: &ContactShape, _: &[f64], _: f64) {}
+    fn begin(&mut self, _: &ContactShape) {}
+    fn predict(&mut self, _: &ContactShape, _: &[f64], d0: &mut [f64]) -> f64 {
+        d0.iter_mut().for_each(|d| *d = 0.0);
+        0.0
+    }
+    fn correct(&mut self, _: &ContactShape, _: &[f64]) {}
+    fn residual(&self, _: &ContactShape) -> f64 {
+        0.0
+    }
+}
+
+/// Contact force [N] at every record of `sim`'s production time loop (start procedure, contact
+/// law, pantograph stepping of `src/sim/run.rs`) with the rail replaced by a rigid one whose
+/// height is the nodal profile `profile` ([w, θ] per node [m, rad], interpolated with the
+/// element shape functions as the rail's static profile is).
+pub fn rigid_rail_force(sim: &Simulator, profile: &[f64]) -> Vec<f64> {
+    assert_eq!(profile.len(), sim.rail.ndof(), "one value per rail DOF");
+    sim.run_with(
+        RigidLanes { r: 1 },
+        &LaneInputs {
+            profile,
+            uplift: &[1.0],
+            law: ContactLaw::Penalty,
+            from: None,
+            snapshot_every: 0,
+            last: sim.steps,
+        },
+    )
+    .0
+    .force
 }

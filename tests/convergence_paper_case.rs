@@ -1,4 +1,4 @@
-//! Source: the convergence criteria, on the MODEL.md paper case (nominal heights).
+//! Source: the convergence criteria, on the docs/model.md paper case (nominal heights).
 //! Setup: defaults (Δt = 0.5 ms, 0.2 m elements, modal solver); then Δt = 0.25 ms; then
 //! 0.1 m elements.
 //! Goal: each refinement changes the window std by < 1 % and the window max by < 1 N.

@@ -1,4 +1,4 @@
-//! Source: the acceptance rule for a reduced scheme, on the MODEL.md paper case.
+//! Source: the acceptance rule for a reduced scheme, on the docs/model.md paper case.
 //! Setup: the paper section at the defaults, solved with the full banded FE system and with the
 //! modal solver at its default cut-off; nominal heights, one seeded sample of σ = 10 mm support
 //! errors, and one of σ = 25 mm that loses contact (so the contact-loss path is compared too),

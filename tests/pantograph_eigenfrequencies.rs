@@ -3,7 +3,7 @@
 //! analytically (trigonometric form, three real roots since M > 0 and K ≥ 0 are symmetric).
 //! Newmark average acceleration stretches the period of a mode: ω̄Δt = 2·atan(ωΔt/2) (Hughes,
 //! The Finite Element Method, §9.3; the step is the trapezoidal rule on (u, v)).
-//! Setup: the MODEL.md pantograph with its dampers set to 0 through the settings, free
+//! Setup: the docs/model.md pantograph with its dampers set to 0 through the settings, free
 //! (k₃ = 1 N/m to the car body) and with k_p = 50e3 N/m from the head to a rigid rail. Oracle:
 //! nalgebra's symmetric eigensolver of M^(−1/2) K M^(−1/2). Production: each mode's free
 //! vibration stepped by the simulator's pantograph code (`verify::pantograph_free_vibration`:

@@ -4,7 +4,7 @@
 //! about the static contact state (z measured as in the code, positive up; F = k_p (z₁ − r) > 0
 //! pushes the rail up and the head down):
 //! (−ω²M + iωC + K + k_p e₁e₁ᵀ) Z = k_p e₁ R,  F = k_p (Z₁ − R),  ω = 2πv/λ.
-//! Setup: the MODEL.md pantograph (8.5, 4.63, 4.8 kg; 6045, 5400, 1 N/m; 10, 5, 32 N s/m; 105 N
+//! Setup: the docs/model.md pantograph (8.5, 4.63, 4.8 kg; 6045, 5400, 1 N/m; 10, 5, 32 N s/m; 105 N
 //! uplift), k_p = 50e3 N/m, v = 130 km/h, Δt = 0.5 ms, Newmark and HHT-α (α = −0.05), stepped by
 //! the production pantograph code (`verify::pantograph_on_rigid_rail`: `PanLanes`
 //! predict/correct and the contact law of run.rs) from the static contact state. Four λ:

@@ -1,4 +1,4 @@
-//! Source: issue 6 ("a start without an artificial transient"), on the MODEL.md paper study.
+//! Source: issue 6 ("a start without an artificial transient"), on the docs/model.md paper study.
 //! Setup: the paper case at σ = 10 mm, seed 20240611, 10 000 samples (the bundled study's last
 //! case), with the static-contact start at rest (`initial_velocity = "rest"`, the earlier
 //! procedure) and in the moving-load state (the default). Where a sample first loses contact is

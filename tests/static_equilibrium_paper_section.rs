@@ -1,4 +1,4 @@
-//! Source: MODEL.md, the paper section (50 supports, 43 flanges, gravity on rail and flanges).
+//! Source: docs/model.md, the paper section (50 supports, 43 flanges, gravity on rail and flanges).
 //! Setup: static equilibrium of the rail alone at the nominal support heights.
 //! Goal: the support reactions add up to the total weight to 1e-9 relative (global
 //! equilibrium of the assembled system), and each regular support carries about its

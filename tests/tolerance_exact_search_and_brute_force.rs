@@ -1,4 +1,4 @@
-//! Source: issue 7's verification list; MODEL.md, "Acceptance limits and the tolerance".
+//! Source: issue 7's verification list; docs/model.md, "Acceptance limits and the tolerance".
 //! Setup: the paper study's section and limits (window std ≤ 0.3 × mean exceeded by at most 5 %,
 //! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds), 400 samples of seed
 //! 20240611 (few, to keep the test affordable: the logic does not depend on the count).

@@ -4,7 +4,7 @@
 //! which the head first loses contact in the window. So P(loss | σ) = Φ(−A/σ) + Φ(−B/σ) in
 //! closed form, and the σ at which it equals p_loss_max is the exact answer.
 //! Setup: two 8 m spans (supports at 0, 8, 16 m; the middle one free), window 4–12 m, start at
-//! x = 0, otherwise MODEL.md defaults; A and B found by bisection of the *direct* nonlinear model
+//! x = 0, otherwise docs/model.md defaults; A and B found by bisection of the *direct* nonlinear model
 //! over the offset (independent of the surrogate); p_loss_max = 0.05 at 95 % confidence; 4 000
 //! samples. The head here loses contact outside the window (near the ends) before it does in the
 //! window for about 90 % of the samples, so this case checks the direct resolution of thresholds

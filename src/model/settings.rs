@@ -1,5 +1,5 @@
 //! Study-file settings of the rail, flanges, damping, pantograph and contact, with the
-//! reference values of MODEL.md as defaults.
+//! reference values of docs/model.md as defaults.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,7 +1,7 @@
 //! The pantograph's three DOFs per lane, stepped with the same Newmark/HHT constants as the rail.
 //!
 //! Coordinates z are measured from the configuration in which the head is at the nominal contact
-//! height and the pantograph pushes with exactly its design uplift F0 (MODEL.md: "the static push
+//! height and the pantograph pushes with exactly its design uplift F0 (docs/model.md: "the static push
 //! at the nominal height is exactly F0"). The head–middle and middle–frame springs therefore carry
 //! a constant preload F0 in these coordinates: +F0 on the head, −F0 on the frame.
 

@@ -1,5 +1,5 @@
 //! Settings of one simulation run and of the evaluation window (study-file tables `[run]`
-//! and `[window]`), with the MODEL.md defaults.
+//! and `[window]`), with the docs/model.md defaults.
 
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +56,7 @@ pub enum StopAt {
     /// When the contact point leaves the window: nothing later changes the raw indicators; the
     /// filtered ones shift slightly (the backward filter pass starts at the window end).
     WindowEnd,
-    /// When the contact point reaches the last support (MODEL.md's procedure, the reference).
+    /// When the contact point reaches the last support (docs/model.md's procedure, the reference).
     LastSupport,
 }
 

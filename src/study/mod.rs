@@ -1,4 +1,4 @@
-//! Study files: one TOML file describes a whole study. Every key has the MODEL.md default, so a
+//! Study files: one TOML file describes a whole study. Every key has the docs/model.md default, so a
 //! study file writes only what differs. Units are in the key names.
 
 pub mod errors;

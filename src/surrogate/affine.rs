@@ -1,4 +1,4 @@
-//! F(t; δ) = F_nom(t) + g(t)·δ while the head stays in contact (MODEL.md, "A property to
+//! F(t; δ) = F_nom(t) + g(t)·δ while the head stays in contact (docs/model.md, "A property to
 //! exploit"). The rail, supports and pantograph are linear and the offsets δ enter only through
 //! the static rail profile under the contact point, so one lock-step run of the *bilateral*
 //! contact model (F = k_p·gap, negative allowed) with 1 + (free supports) lanes gives F_nom and

@@ -1,4 +1,4 @@
-//! Source: docs/model.md, "Procedure of one simulation": both start procedures and both integrators.
+//! Source: docs/model.md, "One simulation": both start procedures and both integrators.
 //! Setup: the nominal paper case with (a) the default static-contact start in the moving-load
 //! state and Newmark, (b) the paper's ramp start (uplift 0 → 105 N over 1 s, over in 36 m, long
 //! before the 81 m window), (c) HHT-α with α = −0.05.

@@ -1,4 +1,4 @@
-//! Source: docs/model.md, "A property to exploit": while the head stays in contact the response is
+//! Source: docs/model.md, "The property the tool rests on": while the head stays in contact the response is
 //! affine in the support offsets, so the surrogate must reproduce direct simulation exactly.
 //! Setup: the paper study (σ = 0, 1, 3.5, 10 mm, its seed), plus σ = 25 mm where most samples
 //! lose contact. Per σ: the first 20 samples, plus up to 5 samples whose affine prediction loses

@@ -1,4 +1,4 @@
-//! Source: docs/model.md, "A property to exploit": with δ = σ·z the force is F_nom + σ·G·z exactly
+//! Source: docs/model.md, "The property the tool rests on": with δ = σ·z the force is F_nom + σ·G·z exactly
 //! while contact holds, so a sample's first contact loss in the window, its first crossing of a
 //! force level and its window std along σ are closed forms of the affine map.
 //! Setup: the paper case (defaults), the paper study's standardised draws z of samples 0..20

@@ -42,12 +42,18 @@ fn dominant_force_frequency_is_a_span_passing_harmonic() {
     let dur = dt * x.len() as f64;
     let bin = 1.0 / dur;
     let (mut fpk, mut apk) = (0.0, 0.0);
+    // largest amplitude farther than 3 bins from every harmonic (the spectrum between them)
+    let mut between: f64 = 0.0;
     let df = 0.005;
     for i in 0..((100.0 - 0.5) / df) as usize {
         let f = 0.5 + df * i as f64;
         let a = amplitude(&x, dt, f);
         if a > apk {
             (fpk, apk) = (f, a);
+        }
+        let near = (f - (f / fs).round() * fs).abs() <= 3.0 * bin;
+        if !near {
+            between = between.max(a);
         }
     }
     let k = (fpk / fs).round();
@@ -72,5 +78,15 @@ fn dominant_force_frequency_is_a_span_passing_harmonic() {
     assert!(
         (fpk - k * fs).abs() <= bin,
         "peak {fpk} Hz is not within {bin} Hz of a multiple of {fs} Hz"
+    );
+    // the passage excites harmonics, not a broadband response: the peak stands clear of the
+    // spectrum between harmonics (measured ratio printed; a random peak would not)
+    eprintln!(
+        "largest amplitude more than 3 bins from every harmonic: {between:.4} N (peak/that = {:.1})",
+        apk / between
+    );
+    assert!(
+        apk > 3.0 * between,
+        "peak {apk} N vs {between} N between harmonics"
     );
 }

@@ -138,7 +138,7 @@ pub struct ToleranceReport {
     /// Independent Monte Carlo at σ* with seed + 1.
     pub confirmation: Confirmation,
     /// Samples whose thresholds needed direct simulation (prediction touching zero outside the
-    /// window below a threshold).
+    /// window below a threshold); with `search`, the samples simulated directly at σ*.
     pub direct_samples: usize,
     /// Direct simulations run for them.
     pub direct_runs: usize,
@@ -172,9 +172,10 @@ const TOLERANCE: &str = "tolerance.json";
 const THRESHOLDS: &str = "thresholds.csv";
 const CURVES: &str = "curves.csv";
 
+/// A σ [m] in mm at full precision (the shortest decimal that reads back to the same value).
 fn mm(v: f64) -> String {
     if v.is_finite() {
-        format!("{:.6}", v * 1e3)
+        format!("{}", v * 1e3)
     } else {
         "inf".into()
     }
@@ -378,14 +379,14 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let sur = AffineSurrogate::build(&sim);
     let n = study.errors.samples;
 
-    let (star, thr, evaluations) = match o.method {
+    let (star, thr, evaluations, search_direct) = match o.method {
         TolMethod::Exact => {
             let (star, thr) = exact(&sur, &criteria, &study.errors, &nominal, o.progress)?;
-            (star, Some(thr), None)
+            (star, Some(thr), None, 0)
         }
         TolMethod::Search => {
-            let (star, ev) = search(&sur, &criteria, &study.errors, o.progress)?;
-            (star, None, Some(ev))
+            let (star, ev, d) = search(&sur, &criteria, &study.errors, o.progress)?;
+            (star, None, Some(ev), d)
         }
     };
 
@@ -463,7 +464,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
             .collect(),
         p_support_outside_tolerance: p_outside(&study.errors, k),
         confirmation,
-        direct_samples: thr.as_ref().map_or(0, |t| t.direct_samples),
+        direct_samples: thr.as_ref().map_or(search_direct, |t| t.direct_samples),
         direct_runs: thr.as_ref().map_or(0, |t| t.direct_runs),
         direct_cap_mm: thr
             .as_ref()
@@ -566,7 +567,7 @@ fn search(
     criteria: &Criteria,
     errors: &ErrorSettings,
     show: bool,
-) -> Result<(SigmaStar, usize), AppError> {
+) -> Result<(SigmaStar, usize, usize), AppError> {
     let n = errors.samples as u64;
     let bar = progress_bar(0, "Monte Carlo runs", show);
     bar.set_message("search");
@@ -578,12 +579,11 @@ fn search(
     };
     let r = search_sigma_star(&eval, n, criteria, 5e-3, SEARCH_TOL).map_err(no_answer)?;
     bar.finish_and_clear();
-    let counts = failing_counts(sur, criteria, errors, r.sigma_star, &|_| {}).0;
     let conf = criteria.confidence;
     let at: Vec<CriterionAtSigma> = criteria
         .list
         .iter()
-        .zip(&counts)
+        .zip(&r.counts_passing)
         .map(|(&(c, p), &k)| CriterionAtSigma {
             criterion: c,
             limit: p,
@@ -593,11 +593,14 @@ fn search(
             sigma_star: f64::NAN,
         })
         .collect();
-    let active = at
+    // the active limit: the one that fails at σ*
+    let (at_star, direct) = failing_counts(sur, criteria, errors, r.sigma_star, &|_| {});
+    let active = criteria
+        .list
         .iter()
-        .enumerate()
-        .max_by(|a, b| (a.1.upper_bound - a.1.limit).total_cmp(&(b.1.upper_bound - b.1.limit)))
-        .map_or(0, |(i, _)| i);
+        .zip(&at_star)
+        .position(|(&(_, p), &k)| upper_bound_one_sided(k, n, conf) > p)
+        .unwrap_or(0);
     Ok((
         SigmaStar {
             sigma_star: r.sigma_star,
@@ -606,6 +609,7 @@ fn search(
             samples: n,
         },
         r.evaluations + 1,
+        direct,
     ))
 }
 
@@ -652,7 +656,7 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
     );
     let _ = writeln!(
         t,
-        "{:<52} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+        "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
         "criterion (just below σ*)",
         "limit",
         "failing",
@@ -663,13 +667,13 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
     );
     let _ = writeln!(
         t,
-        "{:<52} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+        "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
         "", "[-]", "[samples]", "[-]", "[-]", "[mm]", "[-]"
     );
     for (c, k) in r.criteria.iter().zip(&r.confirmation.criteria) {
         let _ = writeln!(
             t,
-            "{:<52} {:>8} {:>10} {:>10.4} {:>12.4} {:>12} {:>12.4}",
+            "{:<62} {:>8} {:>10} {:>10.4} {:>12.4} {:>12} {:>12.4}",
             c.description,
             c.limit,
             c.failing,

@@ -99,13 +99,15 @@ pub struct LimitSettings {
     pub std_exceed_prob: f64,
     /// Admissible probability of contact loss in the window, in (0, 1). Default 0.01.
     pub p_loss_max: f64,
-    /// Window max force ≤ this [N], > 0. Optional; needs `max_exceed_prob`.
+    /// Window max force < this [N] (a section reaching it fails), > 0. Optional; needs
+    /// `max_exceed_prob`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_force_n: Option<f64>,
     /// Admissible probability of exceeding `max_force_n`, in (0, 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_exceed_prob: Option<f64>,
-    /// Window min force ≥ this [N], ≥ 0. Optional; needs `min_exceed_prob`.
+    /// Window min force > this [N] (a section reaching it fails), ≥ 0. Optional; needs
+    /// `min_exceed_prob`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_force_n: Option<f64>,
     /// Admissible probability of falling below `min_force_n`, in (0, 1).

@@ -92,11 +92,9 @@ pub fn exact_sigma_star(
         .iter()
         .filter(|s| s.needs_direct() && s.affine_until < cap)
         .count();
-    if todo > 0 {
-        progress.start("direct", todo);
-        resolve_direct(&mut thr, sur, criteria, errors, cap, &|k| progress.inc(k));
-        progress.finish();
-    }
+    progress.start("direct", todo);
+    resolve_direct(&mut thr, sur, criteria, errors, cap, &|k| progress.inc(k));
+    progress.finish();
     let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
     let star = sigma_star(&per, criteria, nominal)?;
     Ok((star, thr))

@@ -1,7 +1,8 @@
 //! Shape-constrained least-squares fits of the curves over σ, solved by clarabel as QPs:
 //! min ½βᵀ(XᵀWX)β − (XᵀWy)ᵀβ subject to D·β ≥ 0 (a non-negative derivative at every data σ).
 //! - exceedance probability on the probit scale: Φ⁻¹(P(σ)) = a + b·u + c·u², u = ln(σ/σ_ref),
-//!   non-decreasing in σ, weighted by the inverse delta-method variance of the probit of k/N;
+//!   c ≤ 0 and non-decreasing at the top of the grid, hence non-decreasing for every smaller σ,
+//!   weighted by the inverse delta-method variance of the probit of k/N;
 //! - a quantile of the window std: s(σ) = s₀ + c₁σ + c₂σ², through the nominal std s₀ at σ = 0,
 //!   non-decreasing.
 
@@ -163,11 +164,13 @@ pub fn fit_probit(sigma: &[f64], k: &[u64], n: u64, sigma_ref: f64) -> Result<Pr
             rows.len()
         ));
     }
-    // d/du (a + b u + c u²) = b + 2 c u ≥ 0 at every grid point
+    // d/du (a + b u + c u²) = b + 2 c u ≥ 0 at every grid point, and c ≤ 0: the derivative then
+    // falls with u, so it is ≥ 0 for every σ below the grid's top, down to σ → 0
     let d: Vec<Vec<f64>> = sigma
         .iter()
         .filter(|&&s| s > 0.0)
         .map(|&s| vec![0.0, 1.0, 2.0 * (s / sigma_ref).ln()])
+        .chain(std::iter::once(vec![0.0, 0.0, -1.0]))
         .collect();
     let (beta, status, iterations, solve_time_s) = constrained_lsq(&rows, &y, &w, &d)?;
     let rms = (rows
@@ -179,7 +182,7 @@ pub fn fit_probit(sigma: &[f64], k: &[u64], n: u64, sigma_ref: f64) -> Result<Pr
         .sqrt();
     Ok(ProbitFit {
         fit: Fit {
-            model: "probit(P) = a + b·u + c·u², u = ln(σ/σ_ref), non-decreasing".into(),
+            model: "probit(P) = a + b·u + c·u², u = ln(σ/σ_ref), c ≤ 0, non-decreasing for σ up to the grid's top".into(),
             coefficients: beta,
             rms_residual: rms,
             points: rows.len(),

@@ -34,17 +34,23 @@ impl<E: Fn(f64) -> Vec<u64>> CostFunction for Margin<'_, E> {
 }
 
 /// Result of the root search.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SearchResult {
-    /// σ* within `tol` [m].
+    /// σ* within `tol` [m]: the failing end of the final bracket (inadmissible).
     pub sigma_star: f64,
+    /// The admissible end of the final bracket [m], σ* − passing ≤ `tol`.
+    pub passing: f64,
+    /// Failing counts at `passing` (the standing just below σ*).
+    pub counts_passing: Vec<u64>,
     /// Monte Carlo runs (trial σ values) it took, bracketing included.
     pub evaluations: usize,
 }
 
 /// Searches σ* [m] to within `tol` [m]. `eval(σ)` returns the failing count of every criterion
 /// (in the order of `criteria.list`) over `n` samples at σ. The bracket starts at [0, `first`] and
-/// doubles its upper end until σ is inadmissible there (at most 30 doublings).
+/// grows its upper end by a quarter until σ is inadmissible there (at most 60 steps; gently,
+/// because large σ send many samples to direct simulation). After Brent, the bracket is closed
+/// to within `tol` around the step: a failing σ* and an admissible σ* − tol.
 pub fn search_sigma_star<E: Fn(f64) -> Vec<u64>>(
     eval: &E,
     n: u64,
@@ -66,11 +72,11 @@ pub fn search_sigma_star<E: Fn(f64) -> Vec<u64>>(
         });
     }
     let mut hi = first;
-    let mut doublings = 0;
+    let mut steps = 0;
     while margin(&counted(hi), n, criteria) <= 0.0 {
-        hi *= 2.0;
-        doublings += 1;
-        if doublings > 30 {
+        hi *= 1.25;
+        steps += 1;
+        if steps > 60 {
             return Err(ToleranceError::NoAdmissible {
                 limit: "limits".into(),
                 why: format!("every σ up to {:.3} m is admissible: no upper bound", hi),
@@ -91,9 +97,41 @@ pub fn search_sigma_star<E: Fn(f64) -> Vec<u64>>(
             why: format!("root search failed: {e}"),
         })?;
     // the last iterate, not the "best" one: |f| is no distance to the step of a step function
-    let sigma = *res.state().get_param().unwrap_or(&hi);
+    let b = *res.state().get_param().unwrap_or(&hi);
+    // close the bracket: a failing σ* and an admissible σ* − tol (a few steps at most)
+    let (mut fail, mut pass);
+    let cb = counted(b);
+    if margin(&cb, n, criteria) > 0.0 {
+        fail = b;
+        pass = (b - tol).max(0.0);
+        let mut cp = counted(pass);
+        while margin(&cp, n, criteria) > 0.0 {
+            fail = pass;
+            pass = (pass - tol).max(0.0);
+            cp = counted(pass);
+        }
+        return Ok(SearchResult {
+            sigma_star: fail,
+            passing: pass,
+            counts_passing: cp,
+            evaluations: counter.get(),
+        });
+    }
+    pass = b;
+    let mut cp = cb;
+    loop {
+        fail = pass + tol;
+        let cf = counted(fail);
+        if margin(&cf, n, criteria) > 0.0 {
+            break;
+        }
+        pass = fail;
+        cp = cf;
+    }
     Ok(SearchResult {
-        sigma_star: sigma,
+        sigma_star: fail,
+        passing: pass,
+        counts_passing: cp,
         evaluations: counter.get(),
     })
 }

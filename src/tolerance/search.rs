@@ -78,6 +78,15 @@ pub fn sigma_star(
 ) -> Result<SigmaStar, ToleranceError> {
     assert_eq!(thresholds.len(), criteria.list.len());
     let n = thresholds[0].len() as u64;
+    // a limit the nominal section fails is the clearest message: check all of them first
+    for (t, &(c, _)) in thresholds.iter().zip(&criteria.list) {
+        if t.iter().any(|&v| v <= 0.0) {
+            return Err(ToleranceError::NoAdmissible {
+                limit: c.key().into(),
+                why: nominal_failure(c, criteria, nominal),
+            });
+        }
+    }
     let mut per = Vec::with_capacity(thresholds.len());
     let mut sorted_all = Vec::with_capacity(thresholds.len());
     for (t, &(c, p)) in thresholds.iter().zip(&criteria.list) {
@@ -115,6 +124,14 @@ pub fn sigma_star(
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(b.1))
         .expect("at least the loss criterion");
+    if !star.is_finite() {
+        return Err(ToleranceError::NoAdmissible {
+            limit: "limits".into(),
+            why: "no limit binds within the range of σ the samples resolve: every σ there is \
+                  admissible, so there is no largest one to report"
+                .into(),
+        });
+    }
     let conf = criteria.confidence;
     let at = criteria
         .list

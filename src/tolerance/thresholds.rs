@@ -26,6 +26,9 @@ pub enum ThresholdMethod {
     Exact,
     /// At least one threshold by direct simulation (grid + bisection).
     Direct,
+    /// At least one threshold lies beyond the sample's first outside touch, which lies beyond
+    /// the resolved range: that threshold is only known to exceed the range and reads ∞.
+    BeyondRange,
 }
 
 impl ThresholdMethod {
@@ -34,6 +37,7 @@ impl ThresholdMethod {
         match self {
             ThresholdMethod::Exact => "exact",
             ThresholdMethod::Direct => "direct",
+            ThresholdMethod::BeyondRange => "beyond-range",
         }
     }
 }
@@ -200,9 +204,10 @@ pub fn compute_thresholds(
 }
 
 impl SampleThresholds {
-    /// Whether some threshold lies beyond the first outside touch (not affine there).
+    /// Whether some threshold lies beyond the first outside touch (not affine there) and has not
+    /// been resolved yet.
     pub fn needs_direct(&self) -> bool {
-        self.sigma.iter().any(|&s| s > self.affine_until)
+        self.method == ThresholdMethod::Exact && self.sigma.iter().any(|&s| s > self.affine_until)
     }
 }
 
@@ -271,7 +276,23 @@ pub fn resolve_direct(
         })
         .collect();
     thr.direct_samples = resolved.len();
-    thr.direct_cap = cap;
+    // every sample with a threshold beyond its outside touch at or above the cap: that threshold
+    // is only known to lie beyond the cap
+    let mut any = !resolved.is_empty();
+    for s in thr.samples.iter_mut() {
+        if s.needs_direct() && s.affine_until >= cap {
+            let until = s.affine_until;
+            s.sigma
+                .iter_mut()
+                .filter(|v| **v > until)
+                .for_each(|v| *v = f64::INFINITY);
+            s.method = ThresholdMethod::BeyondRange;
+            any = true;
+        }
+    }
+    if any {
+        thr.direct_cap = cap;
+    }
     for (i, sigma, runs) in resolved {
         thr.direct_runs += runs;
         thr.samples[i].sigma = sigma;

@@ -153,7 +153,7 @@ fn levels(criteria: &Criteria) -> Levels {
 /// Samples per batch of the first-touch matrix product.
 const BATCH: usize = 64;
 /// Grid points of the direct resolution between the first outside touch and the cap.
-const GRID: usize = 4;
+const GRID: usize = 2;
 /// Bisection stops when the bracket is narrower than this [m] (1 µm, a thousandth of the mm
 /// to which σ* is reported).
 const BISECT_TOL: f64 = 1e-6;

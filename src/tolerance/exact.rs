@@ -97,5 +97,15 @@ pub fn exact_sigma_star(
     progress.finish();
     let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
     let star = sigma_star(&per, criteria, nominal)?;
+    if !star.sigma_star.is_finite() {
+        return Err(ToleranceError::NoAdmissible {
+            limit: "limits".into(),
+            why: format!(
+                "no limit binds up to σ = {:.3} mm, the range the samples resolve: every σ there \
+                 is admissible, so there is no largest one to report",
+                thr.direct_cap.min(MAX_SIGMA) * 1e3
+            ),
+        });
+    }
     Ok((star, thr))
 }

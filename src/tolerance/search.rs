@@ -70,7 +70,8 @@ pub fn failing_below(sorted: &[f64], sigma: f64) -> u64 {
 
 /// σ* from the per-criterion thresholds (`thresholds[c]` over the samples, in the order of
 /// `criteria.list`, [m], ∞ where a sample never fails within reach). `nominal` names the cause
-/// when a limit fails already at σ = 0.
+/// when a limit fails already at σ = 0. σ* is ∞ when too few samples fail any limit at all
+/// (callers decide what that means).
 pub fn sigma_star(
     thresholds: &[Vec<f64>],
     criteria: &Criteria,
@@ -124,14 +125,7 @@ pub fn sigma_star(
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(b.1))
         .expect("at least the loss criterion");
-    if !star.is_finite() {
-        return Err(ToleranceError::NoAdmissible {
-            limit: "limits".into(),
-            why: "no limit binds within the range of σ the samples resolve: every σ there is \
-                  admissible, so there is no largest one to report"
-                .into(),
-        });
-    }
+
     let conf = criteria.confidence;
     let at = criteria
         .list

@@ -9,7 +9,8 @@
 //! samples. The head here loses contact outside the window (near the ends) before it does in the
 //! window for about 90 % of the samples, so this case checks the direct resolution of thresholds
 //! (`tolerance_exact_search_and_brute_force` checks the exact path).
-//! Goal: the tool's σ* lies below the exact σ (it certifies an upper bound) and its true loss
+//! Goal: ten directly resolved thresholds are bracketed by direct runs at 0.99·σᵢ and 1.01·σᵢ;
+//! the tool's σ* lies below the exact σ (it certifies an upper bound) and its true loss
 //! probability P(σ*) lies within 4 standard errors √(p(1−p)/N) below p_loss_max (the one-sided
 //! 95 % bound sits about 1.645 standard errors above the estimate; 4 leaves room for the sampling
 //! error of the estimate itself).
@@ -88,5 +89,25 @@ fn single_support_loss_probability_closed_form() {
         p_star
     );
     assert!(star.sigma_star < sigma_exact);
+    // the directly resolved thresholds themselves: direct runs at 0.99·σᵢ and 1.01·σᵢ fall on
+    // either side (no window loss / window loss), for the first 10 finite ones
+    let nk = sur.free_supports();
+    let mut bracketed = 0;
+    for (i, t) in thr.samples.iter().enumerate() {
+        let si = t.sigma[0];
+        if t.method != ThresholdMethod::Direct || !si.is_finite() {
+            continue;
+        }
+        let z = ocrtol::tolerance::thresholds::draws(&errors, nk, i)[0];
+        assert!(
+            !loses(0.99 * si * z) && loses(1.01 * si * z),
+            "sample {i}: σᵢ = {si}"
+        );
+        bracketed += 1;
+        if bracketed == 10 {
+            break;
+        }
+    }
+    assert_eq!(bracketed, 10);
     assert!(p_star > p - 4.0 * se && p_star < p, "P(σ*) = {p_star}");
 }

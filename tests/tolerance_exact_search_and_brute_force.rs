@@ -39,16 +39,7 @@ fn exact_sigma_star_equals_search_and_brute_force() {
     );
     let counts = |sigma: f64| -> Vec<u64> {
         let case = run_case(&sur, &errors, sigma * 1e3, n, Method::Surrogate, &|_| {});
-        criteria
-            .list
-            .iter()
-            .map(|&(c, _)| {
-                case.samples
-                    .iter()
-                    .filter(|r| criteria.fails(c, &r.indicators))
-                    .count() as u64
-            })
-            .collect()
+        criteria.failing(case.samples.iter().map(|r| &r.indicators))
     };
     let search = search_sigma_star(&counts, n as u64, &criteria, 5e-3, 1e-6).unwrap();
     eprintln!(

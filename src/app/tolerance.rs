@@ -416,19 +416,13 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         criteria: criteria
             .list
             .iter()
-            .map(|&(c, p)| {
-                let k = case
-                    .samples
-                    .iter()
-                    .filter(|r| criteria.fails(c, &r.indicators))
-                    .count() as u64;
-                ConfirmedCriterion {
-                    name: c.name().into(),
-                    limit: p,
-                    failing: k,
-                    estimate: k as f64 / n as f64,
-                    upper_bound: upper_bound_one_sided(k, n as u64, criteria.confidence),
-                }
+            .zip(criteria.failing(case.samples.iter().map(|r| &r.indicators)))
+            .map(|(&(c, p), k)| ConfirmedCriterion {
+                name: c.name().into(),
+                limit: p,
+                failing: k,
+                estimate: k as f64 / n as f64,
+                upper_bound: upper_bound_one_sided(k, n as u64, criteria.confidence),
             })
             .collect(),
     };
@@ -543,16 +537,7 @@ fn failing_counts(
 ) -> (Vec<u64>, usize) {
     let n = errors.samples;
     let case = run_case(sur, errors, sigma * 1e3, n, Method::Surrogate, progress);
-    let counts = criteria
-        .list
-        .iter()
-        .map(|&(c, _)| {
-            case.samples
-                .iter()
-                .filter(|r| criteria.fails(c, &r.indicators))
-                .count() as u64
-        })
-        .collect();
+    let counts = criteria.failing(case.samples.iter().map(|r| &r.indicators));
     let direct = case
         .samples
         .iter()

@@ -751,14 +751,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn degenerate_pairs_are_solved_as_m_orthonormal_clusters() {
-        // Source: two identical, uncoupled fixed-fixed chains (unit masses and springs) have
-        // every eigenvalue 4 sin²(kπ / 2(n+1)) twice. Setup: the chains interleaved (DOF 2i
-        // in one, 2i+1 in the other: half-bandwidth 2), n = 20 each, cut-off ω < 1.2.
-        // Goal: the double eigenvalues found as clusters (slices of count 2), each twice to
-        // 1e-12 absolute; the pairs M-orthonormal to 1e-12 and residuals at rounding (< 1e-12).
-        let n = 20;
+    /// Two identical, uncoupled fixed-fixed chains of `n` unit masses and springs, interleaved
+    /// (DOF 2i in one, 2i+1 in the other): every eigenvalue twice.
+    fn doubled_chains(n: usize) -> (SymBand, SymBand) {
         let mut k = SymBand::zeros(2 * n, 3);
         let mut m = SymBand::zeros(2 * n, 3);
         for c in 0..2 {
@@ -771,6 +766,18 @@ mod tests {
                 }
             }
         }
+        (k, m)
+    }
+
+    #[test]
+    fn degenerate_pairs_are_solved_as_m_orthonormal_clusters() {
+        // Source: two identical, uncoupled fixed-fixed chains (unit masses and springs) have
+        // every eigenvalue 4 sin²(kπ / 2(n+1)) twice. Setup: the chains interleaved (DOF 2i
+        // in one, 2i+1 in the other: half-bandwidth 2), n = 20 each, cut-off ω < 1.2.
+        // Goal: the double eigenvalues found as clusters (slices of count 2), each twice to
+        // 1e-12 absolute; the pairs M-orthonormal to 1e-12 and residuals at rounding (< 1e-12).
+        let n = 20;
+        let (k, m) = doubled_chains(n);
         let lam_c = 1.2f64 * 1.2;
         let cutoff = lam_c.sqrt() / std::f64::consts::TAU;
         let b = modal_basis(&k, &m, cutoff, 1000).unwrap();
@@ -802,18 +809,7 @@ mod tests {
         // Setup: the doubled chains of the previous test, at most 3 modes (the cut falls
         // inside the second double eigenvalue). Goal: 3 modes, eigenvalues λ₁, λ₁, λ₂ (1e-12).
         let n = 20;
-        let mut k = SymBand::zeros(2 * n, 3);
-        let mut m = SymBand::zeros(2 * n, 3);
-        for c in 0..2 {
-            for i in 0..n {
-                let d = 2 * i + c;
-                k.add(d, d, 2.0);
-                m.add(d, d, 1.0);
-                if i > 0 {
-                    k.add(d, d - 2, -1.0);
-                }
-            }
-        }
+        let (k, m) = doubled_chains(n);
         let b = modal_basis(&k, &m, 1.0, 3).unwrap();
         let lam = |j: f64| {
             4.0 * (j * std::f64::consts::PI / (2.0 * (n as f64 + 1.0)))

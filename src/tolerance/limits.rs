@@ -107,6 +107,15 @@ impl Criteria {
         }
     }
 
+    /// Failing count of every criterion (in the order of `list`) over sections with window
+    /// indicators `inds`.
+    pub fn failing<'a>(&self, inds: impl Iterator<Item = &'a Indicators> + Clone) -> Vec<u64> {
+        self.list
+            .iter()
+            .map(|&(c, _)| inds.clone().filter(|i| self.fails(c, i)).count() as u64)
+            .collect()
+    }
+
     /// Whether a section with window indicators `ind` fails criterion `c`. A section that loses
     /// contact in the window fails every criterion.
     pub fn fails(&self, c: Criterion, ind: &Indicators) -> bool {

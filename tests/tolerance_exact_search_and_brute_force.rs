@@ -1,13 +1,17 @@
 //! Source: issue 7's verification list; docs/model.md, "Acceptance limits and the tolerance".
 //! Setup: the paper study's section and limits (window std ≤ 0.3 × mean exceeded by at most 5 %,
-//! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds), 400 samples of seed
-//! 20240611 (few, to keep the test affordable: the logic does not depend on the count).
+//! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds), its 10 000 samples of
+//! seed 20240611.
 //! Goal: (a) the exact σ* from the sorted per-sample thresholds equals the argmin root search's
 //! within its tolerance (1 µm) plus one µm of slack for where in its last bracket Brent stops;
 //! (b) a plain Monte Carlo with the same seed at σ*·(1 − 1e-6) satisfies every limit and one at
 //! σ*·(1 + 1e-6) violates the active one; (c) for 20 samples and each criterion, direct
 //! nonlinear simulations at 0.99·σᵢ and 1.01·σᵢ fall on either side of the limit (pass below,
-//! fail above) wherever σᵢ is finite and reached while the prediction is affine.
+//! fail above) wherever σᵢ is finite and reached while the prediction is affine; (d) the same
+//! for the (first 10) finite thresholds resolved by direct simulation (Brent beyond the outside
+//! touch; 6 in this study), and for
+//! 10 samples resolved as passing up to the cap, direct runs at three σ between their touch and
+//! the cap pass too (the assumption that lets one run at the cap stand for the whole interval).
 
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::summary::upper_bound_one_sided;
@@ -28,7 +32,7 @@ fn exact_sigma_star_equals_search_and_brute_force() {
     };
     let criteria = Criteria::new(&limits);
     let errors = ErrorSettings {
-        samples: 400,
+        samples: 10_000,
         ..Default::default()
     };
     let n = errors.samples;
@@ -95,4 +99,65 @@ fn exact_sigma_star_equals_search_and_brute_force() {
     }
     eprintln!("per-sample thresholds checked by direct simulation: {checked}");
     assert!(checked >= 20, "{checked}");
+
+    // (d) thresholds resolved by direct simulation
+    let direct_run = |i: usize, sigma: f64| {
+        let z = draws(&errors, nk, i);
+        sur.direct(&z.iter().map(|v| v * sigma).collect::<Vec<_>>())
+    };
+    let (mut bracketed, mut passing) = (0, 0);
+    for (i, s) in thr.samples.iter().enumerate() {
+        if s.method != ThresholdMethod::Direct || (bracketed >= 10 && passing >= 10) {
+            continue;
+        }
+        for (c, &(crit, _)) in criteria.list.iter().enumerate() {
+            let t = s.sigma[c];
+            if t <= s.affine_until {
+                continue; // exact
+            }
+            if t.is_finite() && bracketed < 10 {
+                let lo = criteria.fails(crit, &direct_run(i, 0.99 * t));
+                let hi = criteria.fails(crit, &direct_run(i, 1.01 * t));
+                assert!(
+                    !lo && hi,
+                    "sample {i}, {} resolved directly: σᵢ = {:.4} mm",
+                    crit.name(),
+                    t * 1e3
+                );
+                bracketed += 1;
+            } else if t.is_infinite() && passing < 10 {
+                for f in [0.25, 0.5, 0.75] {
+                    let sigma = s.affine_until + f * (thr.direct_cap - s.affine_until);
+                    assert!(
+                        !criteria.fails(crit, &direct_run(i, sigma)),
+                        "sample {i}, {}: passes at the cap {:.4} mm but fails at {:.4} mm",
+                        crit.name(),
+                        thr.direct_cap * 1e3,
+                        sigma * 1e3
+                    );
+                }
+                passing += 1;
+            }
+        }
+    }
+    let finite_direct = thr
+        .samples
+        .iter()
+        .filter(|s| s.method == ThresholdMethod::Direct)
+        .flat_map(|s| {
+            s.sigma
+                .iter()
+                .filter(|&&t| t > s.affine_until && t.is_finite())
+        })
+        .count();
+    eprintln!(
+        "directly resolved thresholds bracketed: {bracketed} of {finite_direct}; passing to the \
+         cap checked: {passing}"
+    );
+    // the paper study has 6 finite thresholds beyond an outside touch: all are checked
+    assert!(
+        bracketed == finite_direct.min(10) && bracketed >= 5,
+        "{bracketed}"
+    );
+    assert!(passing >= 10, "{passing}");
 }

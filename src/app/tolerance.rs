@@ -153,6 +153,41 @@ pub struct ToleranceReport {
     pub fits: Option<Fits>,
     /// Wall time [s].
     pub elapsed_s: f64,
+    /// Wall time of each phase [s], in the order they ran.
+    pub phases_s: Vec<Phase>,
+}
+
+/// Wall time of one phase of the run.
+#[derive(Debug, Clone, Serialize)]
+pub struct Phase {
+    /// What ran: model, surrogate, thresholds, direct, search, confirmation, fits.
+    pub phase: String,
+    /// Wall time [s].
+    pub seconds: f64,
+}
+
+/// Collects phase times.
+#[derive(Default)]
+struct Clock {
+    phases: std::sync::Mutex<Vec<Phase>>,
+    started: std::sync::Mutex<Option<(String, Instant)>>,
+}
+
+impl Clock {
+    fn start(&self, phase: &str) {
+        *self.started.lock().expect("clock") = Some((phase.into(), Instant::now()));
+    }
+    fn stop(&self) {
+        if let Some((phase, t)) = self.started.lock().expect("clock").take() {
+            self.phases.lock().expect("clock").push(Phase {
+                phase,
+                seconds: t.elapsed().as_secs_f64(),
+            });
+        }
+    }
+    fn take(&self) -> Vec<Phase> {
+        std::mem::take(&mut *self.phases.lock().expect("clock"))
+    }
 }
 
 /// Probability that |δ| > k·σ for one support under the study's error model.
@@ -366,7 +401,9 @@ fn no_answer(e: ToleranceError) -> AppError {
 /// tolerance.json (last: a folder holds a finished run exactly when it holds tolerance.json).
 pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, PathBuf), AppError> {
     let t0 = Instant::now();
+    let clock = Clock::default();
     let study = super::with_samples(study, o.samples)?;
+    clock.start("model");
     let sim = Simulator::new(&study.model())?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     ensure_writable_dir(&dir)
@@ -376,16 +413,21 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let criteria = Criteria::new(&study.limits);
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
+    clock.stop();
+    clock.start("surrogate");
     let sur = AffineSurrogate::build(&sim);
+    clock.stop();
     let n = study.errors.samples;
 
     let (star, thr, evaluations, search_direct) = match o.method {
         TolMethod::Exact => {
-            let (star, thr) = exact(&sur, &criteria, &study.errors, &nominal, o.progress)?;
+            let (star, thr) = exact(&sur, &criteria, &study.errors, &nominal, o.progress, &clock)?;
             (star, Some(thr), None, 0)
         }
         TolMethod::Search => {
+            clock.start("search");
             let (star, ev, d) = search(&sur, &criteria, &study.errors, o.progress)?;
+            clock.stop();
             (star, None, Some(ev), d)
         }
     };
@@ -393,6 +435,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     // Confirmation: an independent Monte Carlo at σ* with seed + 1.
     let mut conf_errors = study.errors.clone();
     conf_errors.seed = study.errors.seed.wrapping_add(1);
+    clock.start("confirmation");
     let bar = progress_bar(n as u64, "samples", o.progress);
     bar.set_message("confirmation");
     let case = run_case(
@@ -404,6 +447,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         &|k| bar.inc(k as u64),
     );
     bar.finish_and_clear();
+    clock.stop();
     let confirmation = Confirmation {
         seed: conf_errors.seed,
         samples: n,
@@ -468,7 +512,9 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         nominal_std_judged: criteria.judged(&nominal).1,
         fits: None,
         elapsed_s: t0.elapsed().as_secs_f64(),
+        phases_s: Vec::new(),
     };
+    clock.start("fits");
     let cf = thr.as_ref().map(|t| {
         let c = curves(t, &criteria, star.sigma_star);
         let f = fits(
@@ -481,6 +527,8 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         (c, f)
     });
     report.fits = cf.as_ref().map(|(_, f)| f.clone());
+    clock.stop();
+    report.phases_s = clock.take();
     report.elapsed_s = t0.elapsed().as_secs_f64();
     write_results(
         &dir,
@@ -493,22 +541,25 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
 }
 
 /// The command line's progress bars as a [`Progress`] observer.
-struct Bars {
+struct Bars<'a> {
     show: bool,
     bar: std::sync::Mutex<indicatif::ProgressBar>,
+    clock: &'a Clock,
 }
 
-impl Progress for Bars {
+impl Progress for Bars<'_> {
     fn start(&self, phase: &str, total: usize) {
         let b = progress_bar(total as u64, "samples", self.show);
         b.set_message(phase.to_string());
         *self.bar.lock().expect("progress bar") = b;
+        self.clock.start(phase);
     }
     fn inc(&self, k: usize) {
         self.bar.lock().expect("progress bar").inc(k as u64);
     }
     fn finish(&self) {
         self.bar.lock().expect("progress bar").finish_and_clear();
+        self.clock.stop();
     }
 }
 
@@ -519,10 +570,12 @@ fn exact(
     errors: &ErrorSettings,
     nominal: &Indicators,
     show: bool,
+    clock: &Clock,
 ) -> Result<(SigmaStar, Thresholds), AppError> {
     let bars = Bars {
         show,
         bar: std::sync::Mutex::new(indicatif::ProgressBar::hidden()),
+        clock,
     };
     exact_sigma_star(sur, criteria, errors, nominal, &bars).map_err(no_answer)
 }
@@ -731,6 +784,12 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
             );
         }
     }
+    let phases: Vec<String> = r
+        .phases_s
+        .iter()
+        .map(|p| format!("{} {:.1} s", p.phase, p.seconds))
+        .collect();
+    let _ = writeln!(t, "time by phase: {}", phases.join(", "));
     t
 }
 

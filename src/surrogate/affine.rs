@@ -8,6 +8,7 @@
 //! simulated directly with the penalty model, resumed from the stored state (nominal state +
 //! sensitivity states · δ) at the last snapshot before that record.
 
+use super::rows::Batch;
 use serde::Serialize;
 
 use crate::sim::filter::FiltFiltWorkspace;
@@ -65,19 +66,6 @@ pub struct AffineSurrogate<'a> {
     snapshots: Vec<Snapshot>,
     /// Wall time of the build [s].
     pub build_s: f64,
-}
-
-/// out[b] = base + Σₖ g[k] · D[k][b] (D laid out `[k][b]`).
-#[inline]
-pub(super) fn affine_row(base: f64, g: &[f64], dmat: &[f64], out: &mut [f64]) {
-    let nb = out.len();
-    out.iter_mut().for_each(|o| *o = base);
-    for (k, &gk) in g.iter().enumerate() {
-        let dk = &dmat[k * nb..(k + 1) * nb];
-        for (o, &d) in out.iter_mut().zip(dk) {
-            *o += gk * d;
-        }
-    }
 }
 
 /// Running max, min, and shifted sums of a series (shifted by a constant close to its mean, so
@@ -236,53 +224,42 @@ impl<'a> AffineSurrogate<'a> {
     pub fn evaluate_batch(&self, ds: &[Vec<f64>]) -> Vec<SampleResult> {
         let nb = ds.len();
         let nk = self.free.len();
-        // D laid out [k][b] so the inner loop runs over samples.
-        let mut dmat = vec![0.0; nk * nb];
-        for (b, d) in ds.iter().enumerate() {
-            assert_eq!(d.len(), nk, "one offset per free support");
-            for k in 0..nk {
-                dmat[k * nb + b] = d[k];
-            }
-        }
+        let mut batch = Batch::new(ds, nk);
         let win = self.sim.window_steps.clone();
         // Raw force over the relevant records: first non-positive record and window moments.
         let shift = self.f_nom[win.clone()].iter().sum::<f64>() / win.len() as f64;
         let mut raw = vec![Moments::new(); nb];
         let mut first_loss = vec![usize::MAX; nb];
-        let mut row = vec![0.0; nb];
         let lf = self.sim.law_from();
-        for r in 0..self.relevant {
-            affine_row(
-                self.f_nom[r],
-                &self.g[r * nk..(r + 1) * nk],
-                &dmat,
-                &mut row,
-            );
-            let in_win = win.contains(&r);
-            for b in 0..nb {
-                let f = row[b];
-                if f <= 0.0 && r >= lf && first_loss[b] == usize::MAX {
-                    first_loss[b] = r;
+        batch.for_each_row(
+            &self.g,
+            0..self.relevant,
+            |r| self.f_nom[r],
+            |r, row| {
+                let in_win = win.contains(&r);
+                for (b, &f) in row.iter().enumerate() {
+                    if f <= 0.0 && r >= lf && first_loss[b] == usize::MAX {
+                        first_loss[b] = r;
+                    }
+                    if in_win {
+                        raw[b].push(f, shift);
+                    }
                 }
-                if in_win {
-                    raw[b].push(f, shift);
-                }
-            }
-        }
+            },
+        );
         // Filtered force over the window.
         let fshift = self.ff_nom.iter().sum::<f64>() / self.ff_nom.len() as f64;
         let mut filt = vec![Moments::new(); nb];
-        for w in 0..win.len() {
-            affine_row(
-                self.ff_nom[w],
-                &self.gf[w * nk..(w + 1) * nk],
-                &dmat,
-                &mut row,
-            );
-            for b in 0..nb {
-                filt[b].push(row[b], fshift);
-            }
-        }
+        batch.for_each_row(
+            &self.gf,
+            0..win.len(),
+            |w| self.ff_nom[w],
+            |_, row| {
+                for (m, &f) in filt.iter_mut().zip(row) {
+                    m.push(f, fshift);
+                }
+            },
+        );
         let mut work = Vec::new();
         (0..nb)
             .map(|b| {
@@ -335,10 +312,12 @@ impl<'a> AffineSurrogate<'a> {
             law: ContactLaw::Penalty,
             from: start.as_ref(),
             snapshot_every: 0,
-            last: sim.steps,
+            // Records after the relevant ones cannot move the window indicators (the filter's
+            // settle distance): they keep the prediction.
+            last: self.relevant.saturating_sub(1).min(sim.steps),
         });
         // Records before the resume point are the prediction (identical: contact held).
-        predicted[trace.first..].copy_from_slice(&trace.force);
+        predicted[trace.first..trace.first + trace.force.len()].copy_from_slice(&trace.force);
         sim.indicators(predicted)
     }
 

@@ -4,7 +4,8 @@
 //! and the window mean and variance are a line and a quadratic in σ whose coefficients follow
 //! from the window moments of F_nom and G: no time series per σ.
 
-use super::affine::{AffineSurrogate, affine_row};
+use super::affine::AffineSurrogate;
+use super::rows::Batch;
 
 /// First σ ≥ 0 [in units of z] at which `base + σ·slope` reaches zero at some record, over
 /// records where `base > 0` stays true at σ = 0; 0 if some `base ≤ 0` already; ∞ if never.
@@ -178,13 +179,7 @@ impl AffineSurrogate<'_> {
     pub fn first_touches(&self, zs: &[Vec<f64>], levels: Levels) -> Vec<Touches> {
         let nb = zs.len();
         let nk = self.free.len();
-        let mut dmat = vec![0.0; nk * nb];
-        for (b, z) in zs.iter().enumerate() {
-            assert_eq!(z.len(), nk, "one value per free support");
-            for k in 0..nk {
-                dmat[k * nb + b] = z[k];
-            }
-        }
+        let mut batch = Batch::new(zs, nk);
         let never = Touches {
             loss_window: f64::INFINITY,
             loss_outside: f64::INFINITY,
@@ -196,39 +191,46 @@ impl AffineSurrogate<'_> {
         let mut out = vec![never; nb];
         let win = self.sim.window_steps.clone();
         let lf = self.sim.law_from();
-        let mut row = vec![0.0; nb];
-        for r in lf..self.relevant {
-            // slope only: base 0 gives h(r) = g(r)·z
-            affine_row(0.0, &self.g[r * nk..(r + 1) * nk], &dmat, &mut row);
-            let f = self.f_nom[r];
-            let in_win = win.contains(&r);
-            for (o, &h) in out.iter_mut().zip(&row) {
-                if in_win {
-                    touch(&mut o.loss_window, f, h);
-                    if let Some(fx) = levels.max_n {
-                        touch(&mut o.max, fx - f, -h);
+        // slope only: base 0 gives h(r) = g(r)·z
+        batch.for_each_row(
+            &self.g,
+            lf..self.relevant,
+            |_| 0.0,
+            |r, row| {
+                let f = self.f_nom[r];
+                let in_win = win.contains(&r);
+                for (o, &h) in out.iter_mut().zip(row) {
+                    if in_win {
+                        touch(&mut o.loss_window, f, h);
+                        if let Some(fx) = levels.max_n {
+                            touch(&mut o.max, fx - f, -h);
+                        }
+                        if let Some(fm) = levels.min_n {
+                            touch(&mut o.min, f - fm, h);
+                        }
+                    } else {
+                        touch(&mut o.loss_outside, f, h);
                     }
-                    if let Some(fm) = levels.min_n {
-                        touch(&mut o.min, f - fm, h);
-                    }
-                } else {
-                    touch(&mut o.loss_outside, f, h);
                 }
-            }
-        }
+            },
+        );
         if levels.max_n.is_some() || levels.min_n.is_some() {
-            for w in 0..win.len() {
-                affine_row(0.0, &self.gf[w * nk..(w + 1) * nk], &dmat, &mut row);
-                let f = self.ff_nom[w];
-                for (o, &h) in out.iter_mut().zip(&row) {
-                    if let Some(fx) = levels.max_n {
-                        touch(&mut o.filtered_max, fx - f, -h);
+            batch.for_each_row(
+                &self.gf,
+                0..win.len(),
+                |_| 0.0,
+                |w, row| {
+                    let f = self.ff_nom[w];
+                    for (o, &h) in out.iter_mut().zip(row) {
+                        if let Some(fx) = levels.max_n {
+                            touch(&mut o.filtered_max, fx - f, -h);
+                        }
+                        if let Some(fm) = levels.min_n {
+                            touch(&mut o.filtered_min, f - fm, h);
+                        }
                     }
-                    if let Some(fm) = levels.min_n {
-                        touch(&mut o.filtered_min, f - fm, h);
-                    }
-                }
-            }
+                },
+            );
         }
         out
     }

@@ -4,6 +4,7 @@
 pub mod affine;
 pub mod directional;
 pub mod montecarlo;
+mod rows;
 
 pub use affine::{AffineSurrogate, SampleMethod, SampleResult};
 pub use directional::{AffineMoments, Levels, Touches, WindowMoments};

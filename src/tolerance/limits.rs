@@ -56,6 +56,10 @@ impl Criterion {
     }
 }
 
+/// Margin [N] of a section that loses contact in the window, at least (any positive value would
+/// do: it marks the step for the root finder).
+pub const LOST_MARGIN_N: f64 = 1.0;
+
 /// The criteria of a study with their admissible exceedance probabilities.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Criteria {
@@ -114,6 +118,26 @@ impl Criteria {
             .iter()
             .map(|&(c, _)| inds.clone().filter(|i| self.fails(c, i)).count() as u64)
             .collect()
+    }
+
+    /// Signed margin [N] of criterion `c` at window indicators `ind`: positive where `fails` is
+    /// true (max / min: also 0 at the level), negative or 0 where it passes, continuous in the
+    /// offsets while contact holds. Contact loss: minus the raw window min force. A section
+    /// that loses contact in the window has a margin of at least [`LOST_MARGIN_N`].
+    pub fn margin(&self, c: Criterion, ind: &Indicators) -> f64 {
+        let (mean, std, max, min) = self.judged(ind);
+        let m = match c {
+            Criterion::Loss => -ind.min,
+            Criterion::StdAbs(s) => std - s,
+            Criterion::StdRatio(r) => std - r * mean,
+            Criterion::Max(x) => max - x,
+            Criterion::Min(x) => x - min,
+        };
+        if ind.contact_loss {
+            m.max(LOST_MARGIN_N)
+        } else {
+            m
+        }
     }
 
     /// Whether a section with window indicators `ind` fails criterion `c`. A section that loses

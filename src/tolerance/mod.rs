@@ -2,6 +2,7 @@
 //! the largest admissible σ* read off their sorted values, and the ± tolerance k·σ*.
 //! Pure: no files, no terminal.
 
+mod direct_threshold;
 pub mod exact;
 pub mod fit;
 pub mod limits;

@@ -8,12 +8,13 @@
 //! Where a sample's prediction touches zero *outside* the window (before it, or within the
 //! filter's settle distance after it) below one of its thresholds, the window indicators beyond
 //! that σ are no longer affine: such a threshold is resolved by direct simulation (resumed from
-//! the surrogate's stored states), on a grid of σ from the touch up to a cap followed by
-//! bisection of the first failing grid interval.
+//! the surrogate's stored states) with argmin's Brent root finder between the touch and a cap
+//! (`direct_threshold`).
 
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::direct_threshold::resolve_sample;
 use super::limits::{Criteria, Criterion};
 use crate::study::ErrorSettings;
 use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, Touches};
@@ -24,7 +25,7 @@ use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, Touches};
 pub enum ThresholdMethod {
     /// Closed forms of the affine map (exact).
     Exact,
-    /// At least one threshold by direct simulation (grid + bisection).
+    /// At least one threshold by direct simulation (Brent root search over σ).
     Direct,
     /// At least one threshold lies beyond the sample's first outside touch, which lies beyond
     /// the resolved range: that threshold is only known to exceed the range and reads ∞.
@@ -152,11 +153,9 @@ fn levels(criteria: &Criteria) -> Levels {
 
 /// Samples per batch of the first-touch matrix product.
 const BATCH: usize = 64;
-/// Grid points of the direct resolution between the first outside touch and the cap.
-const GRID: usize = 2;
-/// Bisection stops when the bracket is narrower than this [m] (1 µm, a thousandth of the mm
-/// to which σ* is reported).
-const BISECT_TOL: f64 = 1e-6;
+/// Tolerance of the direct threshold search [m] (1 µm, a thousandth of the mm to which σ* is
+/// reported).
+const DIRECT_TOL: f64 = 1e-6;
 
 /// Standardised draws z of sample `i` of the study's error model.
 pub use crate::stats::sampling::sample_draws as draws;
@@ -235,42 +234,16 @@ pub fn resolve_direct(
         .map(|&i| {
             let z = draws(errors, nk, i);
             let s = &thr.samples[i];
-            let mut runs = 0usize;
-            let mut fails = |sigma: f64| -> Vec<bool> {
-                runs += 1;
-                let d: Vec<f64> = z.iter().map(|v| v * sigma).collect();
-                let ind = sur.evaluate(&d).indicators;
-                criteria
-                    .list
-                    .iter()
-                    .map(|&(c, _)| criteria.fails(c, &ind))
-                    .collect()
-            };
-            let lo = s.affine_until;
-            let grid: Vec<f64> = (1..=GRID)
-                .map(|j| lo + (cap - lo) * j as f64 / GRID as f64)
-                .collect();
-            let at_grid: Vec<Vec<bool>> = grid.iter().map(|&g| fails(g)).collect();
             let mut sigma = s.sigma.clone();
-            for (c, sc) in sigma.iter_mut().enumerate() {
-                if *sc <= lo {
-                    continue; // reached while affine: exact
-                }
-                let Some(j) = at_grid.iter().position(|f| f[c]) else {
-                    *sc = f64::INFINITY;
-                    continue;
-                };
-                let (mut a, mut b) = (if j == 0 { lo } else { grid[j - 1] }, grid[j]);
-                while b - a > BISECT_TOL {
-                    let mid = 0.5 * (a + b);
-                    if fails(mid)[c] {
-                        b = mid;
-                    } else {
-                        a = mid;
-                    }
-                }
-                *sc = b;
-            }
+            let runs = resolve_sample(
+                sur,
+                criteria,
+                &z,
+                s.affine_until,
+                cap,
+                DIRECT_TOL,
+                &mut sigma,
+            );
             progress(1);
             (i, sigma, runs)
         })

@@ -156,3 +156,60 @@ impl Criteria {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ind(mean: f64, std: f64, max: f64, min: f64, lost: bool) -> Indicators {
+        Indicators {
+            max,
+            min,
+            mean,
+            std,
+            filtered_max: max,
+            filtered_min: min,
+            filtered_mean: mean,
+            filtered_std: std,
+            stat_max: mean + 3.0 * std,
+            stat_min: mean - 3.0 * std,
+            contact_loss: lost,
+            loss_time_fraction: if lost { 0.01 } else { 0.0 },
+            loss_any: lost,
+        }
+    }
+
+    /// The root finder's margin has the sign of `fails` for every criterion, on both sides of
+    /// each limit and with contact lost.
+    #[test]
+    fn margin_sign_matches_fails() {
+        let criteria = Criteria {
+            list: vec![
+                (Criterion::Loss, 0.01),
+                (Criterion::StdRatio(0.3), 0.05),
+                (Criterion::StdAbs(20.0), 0.05),
+                (Criterion::Max(200.0), 0.05),
+                (Criterion::Min(20.0), 0.05),
+            ],
+            filtered: false,
+            confidence: 0.95,
+            k_tolerance: 3.0,
+        };
+        let cases = [
+            ind(100.0, 10.0, 150.0, 40.0, false), // passes all
+            ind(100.0, 31.0, 150.0, 40.0, false), // std ratio
+            ind(100.0, 25.0, 250.0, 10.0, false), // std abs, max, min
+            ind(100.0, 10.0, 150.0, 0.0, true),   // lost: fails all
+        ];
+        for i in &cases {
+            for &(c, _) in &criteria.list {
+                let m = criteria.margin(c, i);
+                assert_eq!(m > 0.0, criteria.fails(c, i), "{c:?} at {i:?}: margin {m}");
+            }
+        }
+        assert!(criteria.margin(Criterion::Loss, &cases[3]) >= LOST_MARGIN_N);
+        // continuous approach to a loss: the margin is minus the window min force
+        assert_eq!(criteria.margin(Criterion::Loss, &cases[0]), -40.0);
+    }
+}
+

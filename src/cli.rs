@@ -67,6 +67,9 @@ pub enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Do not write the figures and report.html at the end.
+        #[arg(long)]
+        no_report: bool,
     },
     /// Monte Carlo of support height errors for every σ of the study.
     Montecarlo {
@@ -90,5 +93,16 @@ pub enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Do not write the figures and report.html at the end.
+        #[arg(long)]
+        no_report: bool,
+    },
+    /// Figures (SVG) and a self-contained report.html from the result files in a folder.
+    Report {
+        /// Results folder written by montecarlo, tolerance and/or spans.
+        dir: PathBuf,
+        /// Open report.html in the desktop's browser afterwards (xdg-open).
+        #[arg(long)]
+        open: bool,
     },
 }

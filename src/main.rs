@@ -52,6 +52,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             out,
             json,
             threads,
+            no_report,
         } => {
             set_threads(threads)?;
             let s = app::load_study(&study)?;
@@ -71,6 +72,12 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 print!("{}", tolerance_table(&r));
                 println!("wrote {}", dir.display());
             }
+            if !no_report {
+                let rep = app::report::report(&dir)?;
+                if !json {
+                    println!("report: {}", rep.page.display());
+                }
+            }
             Ok(())
         }
         Command::Montecarlo {
@@ -81,6 +88,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             out,
             json,
             threads,
+            no_report,
         } => {
             set_threads(threads)?;
             let s = app::load_study(&study)?;
@@ -103,6 +111,33 @@ fn run(cli: Cli) -> Result<(), AppError> {
             } else {
                 print!("{}", summary_table(&summary));
                 println!("wrote {}", dir.display());
+            }
+            if !no_report {
+                let rep = app::report::report(&dir)?;
+                if !json {
+                    println!("report: {}", rep.page.display());
+                }
+            }
+            Ok(())
+        }
+        Command::Report { dir, open } => {
+            let rep = app::report::report(&dir)?;
+            println!(
+                "wrote {} and {} figures in {}",
+                rep.page.display(),
+                rep.figures.len(),
+                dir.display()
+            );
+            if open {
+                let status = std::process::Command::new("xdg-open")
+                    .arg(&rep.page)
+                    .status();
+                if !status.is_ok_and(|s| s.success()) {
+                    eprintln!(
+                        "could not open a browser (xdg-open); open {} by hand",
+                        rep.page.display()
+                    );
+                }
             }
             Ok(())
         }

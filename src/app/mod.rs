@@ -2,6 +2,8 @@
 //! files, runs the pure layers, writes results.
 
 pub mod montecarlo;
+pub mod report;
+mod section_files;
 pub mod tolerance;
 
 use std::path::{Path, PathBuf};

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::section_files::{write_examples, write_section_files};
 use super::{AppError, progress_bar, remove_stale, write_resolved_study};
 use crate::report::files::{ensure_writable_dir, write_atomic};
 use crate::sim::{Indicators, Simulator};
@@ -180,6 +181,8 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     bar.finish_and_clear();
     summary.complete = true;
     summary.elapsed_s = t0.elapsed().as_secs_f64();
+    write_section_files(&dir, &sim, &sur)?;
+    write_examples(&dir, &sim, &sur, &study.errors, &study.errors.sigma_mm)?;
     write_results(&dir, &cases, &summary, (SAMPLES, SUMMARY))?;
     remove_stale(&dir, &[SAMPLES_RUNNING, SUMMARY_RUNNING])?;
     Ok((summary, dir))

@@ -530,6 +530,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     clock.stop();
     report.phases_s = clock.take();
     report.elapsed_s = t0.elapsed().as_secs_f64();
+    super::section_files::write_section_files(&dir, &sim, &sur)?;
     write_results(
         &dir,
         thr.as_ref(),

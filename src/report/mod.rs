@@ -1,5 +1,9 @@
-//! Output files: CSV time series, SVG figures (plotters), JSON summaries. Files are written to
-//! a temporary name and renamed when complete.
+//! Output files: CSV time series, SVG figures (plotters), JSON summaries, and the report page.
+//! Files are written to a temporary name and renamed when complete.
 
+pub mod figures;
 pub mod files;
+pub mod html;
+pub mod inputs;
 pub mod plots;
+pub(crate) mod style;

@@ -195,6 +195,26 @@ impl<'a> AffineSurrogate<'a> {
         self.free.len()
     }
 
+    /// Indices (among all supports, from 0 at the start of the section) of the supports that
+    /// receive offsets, in the order of the offset vectors.
+    pub fn free_indices(&self) -> &[usize] {
+        &self.free
+    }
+
+    /// Root mean square over the window records of each free support's column of the affine
+    /// map [N/m]: how strongly a unit offset of that support moves the window force.
+    pub fn window_rms_sensitivity(&self) -> Vec<f64> {
+        let nk = self.free.len();
+        let win = self.sim.window_steps.clone();
+        let mut acc = vec![0.0; nk];
+        for r in win.clone() {
+            for (a, g) in acc.iter_mut().zip(&self.g[r * nk..(r + 1) * nk]) {
+                *a += g * g;
+            }
+        }
+        acc.iter().map(|a| (a / win.len() as f64).sqrt()).collect()
+    }
+
     /// Records 0..n whose predicted contact decides between prediction and direct simulation
     /// (window end plus the filter's settle distance, at most every record).
     pub fn relevant_records(&self) -> usize {

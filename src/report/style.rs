@@ -1,0 +1,217 @@
+//! What every figure shares: canvas, title, axes with quantity and unit, a light major grid, a
+//! legend in its own strip above the plot area (so it never covers data), one colour per σ
+//! across figures, and min/max decimation of long series per pixel column.
+
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+/// Figure width [px].
+pub const WIDTH: u32 = 1000;
+/// Height of the legend strip [px].
+const LEGEND_H: u32 = 34;
+
+pub(crate) type Area<'b> = DrawingArea<SVGBackend<'b>, Shift>;
+pub(crate) type Chart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+pub(crate) fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// The colours of the σ cases, in the order of the study's σ list, the same in every figure.
+const SIGMA_COLOURS: [RGBColor; 8] = [
+    RGBColor(0, 0, 0),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
+];
+
+/// Colour of the i-th σ of the study.
+pub(crate) fn sigma_colour(i: usize) -> RGBColor {
+    SIGMA_COLOURS[i % SIGMA_COLOURS.len()]
+}
+
+/// Red of nominal values and limits.
+pub(crate) const NOMINAL_RED: RGBColor = RGBColor(214, 39, 40);
+/// Grey-blue of the shaded window.
+pub(crate) const WINDOW_FILL: RGBColor = RGBColor(228, 236, 250);
+
+/// One legend entry: a label and how its key is drawn.
+#[derive(Clone)]
+pub(crate) enum Key {
+    /// A line of this colour and width.
+    Line(RGBColor, u32),
+    /// A dashed line.
+    Dashed(RGBColor),
+    /// A filled box.
+    Box(RGBColor),
+    /// A marker (triangle).
+    Marker(RGBColor),
+}
+
+/// Range of finite values with 5 % padding (0..1 when there is none).
+pub(crate) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9 * hi.abs().max(1.0));
+    (lo - pad, hi + pad)
+}
+
+/// Draws the legend strip at the top of `area` and returns the area below it.
+pub(crate) fn legend_strip<'b>(
+    area: &Area<'b>,
+    entries: &[(String, Key)],
+) -> Result<Area<'b>, String> {
+    let (top, rest) = area.split_vertically(LEGEND_H);
+    // entries side by side from the left; a smaller font where they would not fit
+    let chars: usize = entries.iter().map(|(l, _)| l.chars().count()).sum();
+    let (font, per_char, gap) = if 80 + chars * 9 + entries.len() * 56 <= WIDTH as usize {
+        (17, 9, 56)
+    } else {
+        (14, 7, 46)
+    };
+    let mut x = 80i32;
+    let y = (LEGEND_H / 2) as i32;
+    for (label, key) in entries {
+        match key {
+            Key::Line(c, w) => top
+                .draw(&PathElement::new(
+                    vec![(x, y), (x + 28, y)],
+                    c.stroke_width(*w),
+                ))
+                .map_err(err)?,
+            Key::Dashed(c) => {
+                for k in 0..3 {
+                    top.draw(&PathElement::new(
+                        vec![(x + 11 * k, y), (x + 11 * k + 6, y)],
+                        c.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+                }
+            }
+            Key::Box(c) => top
+                .draw(&Rectangle::new([(x, y - 7), (x + 28, y + 7)], c.filled()))
+                .map_err(err)?,
+            Key::Marker(c) => top
+                .draw(&TriangleMarker::new((x + 14, y), 6, c.filled()))
+                .map_err(err)?,
+        }
+        top.draw(&Text::new(
+            label.clone(),
+            (x + 34, y - font / 2),
+            ("sans-serif", font).into_font().color(&BLACK),
+        ))
+        .map_err(err)?;
+        x += (per_char * label.chars().count() + gap) as i32;
+    }
+    Ok(rest)
+}
+
+/// Title, axes with descriptions and a light major grid on `area`.
+pub(crate) fn axes<'a, 'b>(
+    area: &'a Area<'b>,
+    title: Option<&str>,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>, String> {
+    let mut b = ChartBuilder::on(area);
+    if let Some(t) = title {
+        b.caption(t, ("sans-serif", 22));
+    }
+    let mut chart = b
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    // a light major grid only: no minor lines
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(230, 230, 230))
+        .x_labels(10)
+        .y_labels(6)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// A white canvas of `WIDTH` × `height` writing into `svg`, with a title strip.
+pub(crate) fn canvas(svg: &mut String, height: u32) -> Area<'_> {
+    SVGBackend::with_string(svg, (WIDTH, height)).into_drawing_area()
+}
+
+/// The points of (x, y) min/max-decimated to at most two per pixel column of a plot `px`
+/// columns wide over [x0, x1]: within a column, its smallest and largest y in their order, so
+/// peaks survive. Series with fewer points than 2·px come back unchanged.
+pub(crate) fn decimate(x: &[f64], y: &[f64], x0: f64, x1: f64, px: usize) -> Vec<(f64, f64)> {
+    if x.len() <= 2 * px || px == 0 {
+        return x.iter().copied().zip(y.iter().copied()).collect();
+    }
+    let col = |v: f64| {
+        (((v - x0) / (x1 - x0)) * px as f64)
+            .floor()
+            .clamp(0.0, px as f64 - 1.0) as usize
+    };
+    let mut out = Vec::with_capacity(2 * px + 2);
+    let mut i = 0;
+    while i < x.len() {
+        let c = col(x[i]);
+        let (mut lo, mut hi) = (i, i);
+        let mut j = i;
+        while j < x.len() && col(x[j]) == c {
+            if y[j] < y[lo] {
+                lo = j;
+            }
+            if y[j] > y[hi] {
+                hi = j;
+            }
+            j += 1;
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push((x[a], y[a]));
+        if b != a {
+            out.push((x[b], y[b]));
+        }
+        i = j;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_peaks_and_bounds_the_count() {
+        let n = 100_000;
+        let x: Vec<f64> = (0..n).map(|i| i as f64).collect();
+        let mut y: Vec<f64> = x.iter().map(|v| (v * 0.01).sin()).collect();
+        y[54_321] = 180.0;
+        y[12_345] = -50.0;
+        let d = decimate(&x, &y, 0.0, (n - 1) as f64, 900);
+        assert!(d.len() <= 1800, "{}", d.len());
+        assert!(d.contains(&(54_321.0, 180.0)) && d.contains(&(12_345.0, -50.0)));
+        // order along x is kept
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+        // short series untouched
+        assert_eq!(decimate(&x[..10], &y[..10], 0.0, 9.0, 900).len(), 10);
+    }
+}

@@ -380,10 +380,18 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         figs.push(Figure {
             file: "nominal_force.svg".into(),
             svg,
-            caption: "Contact force of the nominal section along the contact point's path: raw \
-                      (thin, dark) and 20 Hz zero-phase filtered (wide, orange); the indicators \
-                      are taken over the shaded window; red triangles at 0 N would mark contact loss."
-                .into(),
+            caption: format!(
+                "Contact force of the nominal section along the contact point's path: raw (thin, \
+                 dark) and 20 Hz zero-phase filtered (wide, orange); the indicators are taken over \
+                 the shaded window; {}",
+                match raw.iter().filter(|f| **f <= 0.0).count() {
+                    0 => "it keeps contact everywhere.".to_string(),
+                    k => format!(
+                        "red triangles at 0 N mark the {k} records without contact (none in the \
+                         window counts unless it lies in the shaded range)."
+                    ),
+                }
+            ),
         });
     }
     if let Some((prof, ex)) = &r.profiles {

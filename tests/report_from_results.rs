@@ -1,0 +1,222 @@
+//! Source: issue 9, "Verification".
+//! Setup: the `ocrtol` binary runs `montecarlo` (400 samples per σ of the paper study) and
+//! `tolerance` (400 samples) into one folder; each ends by writing the report.
+//! Goal: (a) every SVG parses as XML and contains its title and its axis labels, and the
+//! histograms contain the nominal value as a dashed red line; (b) every number of report.html's
+//! tables, found by its `data-src` file and `data-key` JSON pointer, equals the value in that
+//! file at the printed precision (half a unit of the last printed digit); (c) a folder with a
+//! missing or corrupt file → exit code 2 naming the file, and nothing written.
+
+mod common;
+use common::{run, tmpdir};
+
+/// Title and axis descriptions every figure must show.
+const EXPECTED: &[(&str, &[&str])] = &[
+    (
+        "nominal_force.svg",
+        &[
+            "contact force of the nominal section",
+            "position of the contact point x [m]",
+            "contact force [N]",
+        ],
+    ),
+    (
+        "profiles.svg",
+        &[
+            "Static equilibrium",
+            "vertical scale exaggerated",
+            "x [m]",
+            "[mm]",
+        ],
+    ),
+    (
+        "histogram_max.svg",
+        &["Window maximum", "window max [N]", "fraction [-]"],
+    ),
+    (
+        "histogram_min.svg",
+        &["Window minimum", "window min [N]", "fraction [-]"],
+    ),
+    (
+        "histogram_std.svg",
+        &[
+            "Window standard deviation",
+            "window std [N]",
+            "fraction [-]",
+        ],
+    ),
+    (
+        "exceedance_loss.svg",
+        &[
+            "Exceedance of the limit",
+            "σ [mm]",
+            "probability of exceeding [-]",
+        ],
+    ),
+    (
+        "exceedance_std.svg",
+        &[
+            "Exceedance of the limit",
+            "σ [mm]",
+            "probability of exceeding [-]",
+        ],
+    ),
+    (
+        "thresholds_cdf.svg",
+        &["Per-sample thresholds", "σ [mm]", "fraction of samples"],
+    ),
+    (
+        "std_quantiles.svg",
+        &[
+            "median and 95th percentile",
+            "σ [mm]",
+            "window std of the contact force [N]",
+        ],
+    ),
+    (
+        "sensitivity.svg",
+        &["Sensitivity", "support position x [m]", "[N/mm]"],
+    ),
+];
+
+fn texts(doc: &roxmltree::Document) -> String {
+    doc.descendants()
+        .filter(|n| n.is_text())
+        .filter_map(|n| n.text())
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+#[test]
+fn report_figures_numbers_and_bad_folders() {
+    let d = tmpdir("report");
+    let out = d.join("results");
+    let o = out.to_str().unwrap();
+    let study = "studies/support-height-errors.toml";
+    let (c, _, e) = run(&["montecarlo", study, "--samples", "400", "--out", o]);
+    assert_eq!(c, 0, "{e}");
+    let (c, s, e) = run(&["tolerance", study, "--samples", "400", "--out", o]);
+    assert_eq!(c, 0, "{e}");
+    assert!(s.contains("report: "), "{s}");
+
+    // (a) figures
+    for (file, must) in EXPECTED {
+        let text =
+            std::fs::read_to_string(out.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(doc.root_element().tag_name().name(), "svg", "{file}");
+        let t = texts(&doc);
+        for m in *must {
+            assert!(t.contains(m), "{file}: {m:?} not among its texts: {t}");
+        }
+        if file.starts_with("histogram") {
+            // the nominal line: a dashed series in the nominal red, in every panel (4 σ)
+            let red = doc
+                .descendants()
+                .filter(|n| n.attribute("stroke") == Some("#D62728"))
+                .count();
+            assert!(red >= 4, "{file}: {red} red strokes");
+            assert!(t.contains("nominal "), "{file}: no nominal in the legend");
+        }
+    }
+
+    // (b) numbers of the page against the files
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let mut checked = 0;
+    for piece in html.split("data-src=\"").skip(1) {
+        let src = &piece[..piece.find('"').unwrap()];
+        let rest = &piece[piece.find("data-key=\"").unwrap() + 10..];
+        let key = &rest[..rest.find('"').unwrap()];
+        let printed = &rest[rest.find('>').unwrap() + 1..rest.find('<').unwrap()];
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(src)).unwrap()).unwrap();
+        let want = json
+            .pointer(key)
+            .and_then(|v| v.as_f64())
+            .unwrap_or_else(|| panic!("{src}{key} is not a number"));
+        let got: f64 = printed
+            .parse()
+            .unwrap_or_else(|_| panic!("{src}{key}: {printed:?}"));
+        // half a unit of the last printed digit (scientific: of the mantissa's last digit)
+        let half_unit = match printed.split_once('e') {
+            Some((m, ex)) => {
+                let dec = m.split_once('.').map_or(0, |(_, f)| f.len());
+                0.5 * 10f64.powi(ex.parse::<i32>().unwrap() - dec as i32)
+            }
+            None => 0.5 * 10f64.powi(-(printed.split_once('.').map_or(0, |(_, f)| f.len()) as i32)),
+        };
+        assert!(
+            (got - want).abs() <= half_unit * (1.0 + 1e-9),
+            "{src}{key}: page {printed}, file {want}"
+        );
+        checked += 1;
+    }
+    eprintln!("numbers on the page checked against the files: {checked}");
+    // 4 σ × 11 Monte Carlo cells + the tolerance answer, criteria and confirmation
+    assert!(checked >= 60, "{checked}");
+    // self-contained: no script, and nothing loaded from elsewhere (the SVG namespace URI is a
+    // name, not a fetch)
+    for f in ["<script", " src=\"", "<img", "href=\"http", "url(", "@import", "<link"] {
+        assert!(!html.contains(f), "report.html contains {f:?}");
+    }
+
+    // (c) bad folders: a missing partner file, a corrupt JSON, an empty folder
+    let bad = |name: &str, prepare: &dyn Fn(&std::path::Path), must: &str| {
+        let b = d.join(name);
+        std::fs::create_dir_all(&b).unwrap();
+        for f in [
+            "summary.json",
+            "samples.csv",
+            "tolerance.json",
+            "curves.csv",
+            "thresholds.csv",
+        ] {
+            std::fs::copy(out.join(f), b.join(f)).unwrap();
+        }
+        prepare(&b);
+        let before: Vec<_> = std::fs::read_dir(&b)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        let (c, _, e) = run(&["report", b.to_str().unwrap()]);
+        assert_eq!(c, 2, "{name}: exit {c}, {e}");
+        assert!(e.contains(must), "{name}: {must:?} not in {e:?}");
+        let after: Vec<_> = std::fs::read_dir(&b)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            before.len(),
+            after.len(),
+            "{name}: files written: {after:?}"
+        );
+    };
+    bad(
+        "missing",
+        &|b| std::fs::remove_file(b.join("samples.csv")).unwrap(),
+        "samples.csv",
+    );
+    bad(
+        "corrupt",
+        &|b| std::fs::write(b.join("tolerance.json"), "{\"sigma_star_mm\": ").unwrap(),
+        "tolerance.json",
+    );
+    bad(
+        "cut",
+        &|b| {
+            let t = std::fs::read_to_string(b.join("curves.csv")).unwrap();
+            std::fs::write(b.join("curves.csv"), &t[..t.len() - 20]).unwrap();
+        },
+        "curves.csv",
+    );
+    let empty = d.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let (c, _, e) = run(&["report", empty.to_str().unwrap()]);
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains("summary.json") && e.contains("tolerance.json"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -157,7 +157,15 @@ fn report_figures_numbers_and_bad_folders() {
     assert!(checked >= 60, "{checked}");
     // self-contained: no script, and nothing loaded from elsewhere (the SVG namespace URI is a
     // name, not a fetch)
-    for f in ["<script", " src=\"", "<img", "href=\"http", "url(", "@import", "<link"] {
+    for f in [
+        "<script",
+        " src=\"",
+        "<img",
+        "href=\"http",
+        "url(",
+        "@import",
+        "<link",
+    ] {
         assert!(!html.contains(f), "report.html contains {f:?}");
     }
 

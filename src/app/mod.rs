@@ -11,8 +11,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::report::figures;
 use crate::report::files::{ensure_writable_dir, write_atomic};
-use crate::report::plots;
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, SimError, Simulator};
 use crate::study::{Study, StudyError};
@@ -194,18 +194,31 @@ fn write_simulation(
     let p = dir.join("contact_force.csv");
     write_atomic(&p, csv.as_bytes()).map_err(io_fail(&p))?;
     let x: Vec<f64> = (0..force.len()).map(|n| sim.position(n)).collect();
-    let svg = plots::contact_force_svg(
+    let largest = offsets.iter().fold(0.0f64, |m, v| m.max(v.abs())) * 1e3;
+    let which = if largest == 0.0 {
+        "nominal section".to_string()
+    } else {
+        format!("given offsets (largest |δ| {largest:.1} mm)")
+    };
+    let svg = figures::nominal_force(
         &x,
         force,
         filtered,
         sim.window,
-        &format!("{}: contact force", study.name),
+        &format!("{}: contact force, {which}", study.name),
     )
     .map_err(AppError::Failed)?;
     let p = dir.join("contact_force.svg");
     write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))?;
     let u = sim.static_rail(offsets);
     let w_mm: Vec<f64> = sim.rail.node_w(&u).iter().map(|w| w * 1e3).collect();
+    let zeros = vec![0.0; offsets.len()];
+    let w0_mm: Vec<f64> = sim
+        .rail
+        .node_w(&sim.static_rail(&zeros))
+        .iter()
+        .map(|w| w * 1e3)
+        .collect();
     let sec = &sim.rail.section;
     let h_mm: Vec<f64> = sec
         .support_height
@@ -213,12 +226,26 @@ fn write_simulation(
         .zip(offsets)
         .map(|(a, b)| (a + b) * 1e3)
         .collect();
-    let svg = plots::static_profile_svg(
+    let mut shapes = vec![figures::Profile {
+        label: "nominal".into(),
+        colour: 0,
+        rail_mm: w0_mm,
+        supports_mm: sec.support_height.iter().map(|h| h * 1e3).collect(),
+    }];
+    if largest > 0.0 {
+        shapes.push(figures::Profile {
+            label: "with the offsets".into(),
+            colour: 3,
+            rail_mm: w_mm,
+            supports_mm: h_mm,
+        });
+    }
+    let svg = figures::profiles(
         &sim.rail.mesh.node_x,
-        &w_mm,
         &sec.support_x,
-        &h_mm,
-        &format!("{}: static equilibrium of the rail", study.name),
+        &shapes,
+        Some(sim.window),
+        &format!("{}: static equilibrium, {which}", study.name),
     )
     .map_err(AppError::Failed)?;
     let p = dir.join("static_profile.svg");

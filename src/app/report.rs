@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{AppError, io_fail};
-use crate::report::figures;
+use crate::report::figures::{self, Profile};
 use crate::report::files::write_atomic;
 use crate::report::html::{Figure, Page, esc, num_cell, today};
 use crate::report::inputs::{InputError, Json, Results, Table};
@@ -354,6 +354,7 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         version = j.str("tool_version").map_err(bad)?.to_string();
         sections.push(mc_section(j).map_err(bad)?);
     }
+    let mut window_m = None;
     if let Some(nf) = &r.nominal_force {
         let x = nf.numbers(&["x_m"]).map_err(bad)?;
         let raw = nf.numbers(&["force_n"]).map_err(bad)?;
@@ -369,6 +370,7 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
             win.first().copied().unwrap_or(x[0]),
             win.last().copied().unwrap_or(x[0]),
         );
+        window_m = Some(window);
         let svg = figures::nominal_force(
             &x,
             &raw,
@@ -399,32 +401,41 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         let nominal = prof.numbers(&["nominal_rail_mm"]).map_err(bad)?;
         let sx = ex.numbers(&["x_m"]).map_err(bad)?;
         let h0 = ex.numbers(&["nominal_height_mm"]).map_err(bad)?;
-        let mut cases = Vec::new();
-        let mut supports = Vec::new();
-        for col in prof.header.iter().filter(|h| h.starts_with("rail_sigma_")) {
+        let mut shapes = vec![Profile {
+            label: "nominal".into(),
+            colour: 0,
+            rail_mm: nominal,
+            supports_mm: h0.clone(),
+        }];
+        let cols: Vec<&String> = prof
+            .header
+            .iter()
+            .filter(|h| h.starts_with("rail_sigma_"))
+            .collect();
+        for (i, col) in cols.into_iter().enumerate() {
             let s: f64 = col
                 .trim_start_matches("rail_sigma_")
                 .trim_end_matches("mm_mm")
                 .parse()
                 .map_err(|_| AppError::BadInput(format!("profiles.csv: bad column {col}")))?;
-            cases.push((s, prof.numbers(&[col]).map_err(bad)?));
+            if s == 0.0 {
+                continue; // the nominal section itself
+            }
             let off = ex
                 .numbers(&[&col.replace("rail_", "offset_")])
                 .map_err(bad)?;
-            supports.push((
-                s,
-                h0.iter()
-                    .zip(&off)
-                    .map(|(a, b)| a + b)
-                    .collect::<Vec<f64>>(),
-            ));
+            shapes.push(Profile {
+                label: format!("σ = {s} mm"),
+                colour: i,
+                rail_mm: prof.numbers(&[col]).map_err(bad)?,
+                supports_mm: h0.iter().zip(&off).map(|(a, b)| a + b).collect(),
+            });
         }
         let svg = figures::profiles(
             &x,
-            &nominal,
-            &cases,
             &sx,
-            &supports,
+            &shapes,
+            window_m,
             "Static equilibrium of the rail: nominal, and sample 0 of each σ",
         )
         .map_err(fig_err("profiles.svg"))?;

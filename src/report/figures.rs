@@ -91,41 +91,55 @@ pub fn nominal_force(
     Ok(svg)
 }
 
-/// Static equilibrium of the rail, nominal and one example section per σ, with the installed
-/// support heights; the vertical scale is exaggerated (said in the title).
+/// One rail shape of the static-equilibrium figure.
+pub struct Profile {
+    /// Legend label (e.g. "nominal", "σ = 10 mm").
+    pub label: String,
+    /// Colour index: the σ's index in the study's σ list (0, black, for the nominal).
+    pub colour: usize,
+    /// Rail height at the mesh nodes [mm].
+    pub rail_mm: Vec<f64>,
+    /// Installed support heights [mm].
+    pub supports_mm: Vec<f64>,
+}
+
+/// Static equilibrium of the rail for each profile, with the installed support heights (the
+/// window shaded when given); the vertical scale is exaggerated (said in the title).
 pub fn profiles(
     node_x: &[f64],
-    nominal: &[f64],
-    cases: &[(f64, Vec<f64>)],
     support_x: &[f64],
-    support_mm: &[(f64, Vec<f64>)],
+    shapes: &[Profile],
+    window: Option<(f64, f64)>,
     title: &str,
 ) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = canvas(&mut svg, 470);
         root.fill(&WHITE).map_err(err)?;
-        let mut keys = vec![("nominal".to_string(), Key::Line(BLACK, 2))];
-        for (i, (s, _)) in cases.iter().enumerate() {
-            if *s > 0.0 {
-                keys.push((format!("σ = {s} mm"), Key::Line(sigma_colour(i), 2)));
-            }
+        let mut keys = Vec::new();
+        if let Some(w) = window {
+            keys.push((
+                format!("window {:.0}–{:.0} m", w.0, w.1),
+                Key::Box(WINDOW_FILL),
+            ));
+        }
+        for p in shapes {
+            keys.push((p.label.clone(), Key::Line(sigma_colour(p.colour), 2)));
         }
         keys.push(("support (installed)".into(), Key::Marker(BLACK)));
         let (title_area, rest) = root.split_vertically(36);
         let (x0, x1) = (node_x[0], *node_x.last().unwrap_or(&1.0));
         let (ylo, yhi) = range(
-            nominal
+            shapes
                 .iter()
-                .chain(cases.iter().flat_map(|c| c.1.iter()))
-                .chain(support_mm.iter().flat_map(|c| c.1.iter()))
+                .flat_map(|p| p.rail_mm.iter().chain(&p.supports_mm))
                 .copied(),
         );
         // the plot is ~900 × 330 px: metres along, millimetres up
         let exaggeration = ((x1 - x0) / 900.0) / ((yhi - ylo) * 1e-3 / 330.0);
         title_area
             .titled(
-                &format!("{title} (vertical scale exaggerated about {exaggeration:.0}×)"),
+                &format!("{title} (vertical scale exaggerated ×{exaggeration:.0})"),
                 ("sans-serif", 22),
             )
             .map_err(err)?;
@@ -138,27 +152,27 @@ pub fn profiles(
             "x [m]",
             "height above the nominal contact height [mm]",
         )?;
-        let mut series: Vec<(RGBColor, &[f64])> = vec![(BLACK, nominal)];
-        for (i, (s, w)) in cases.iter().enumerate() {
-            if *s > 0.0 {
-                series.push((sigma_colour(i), w));
-            }
+        if let Some(w) = window {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(w.0, ylo), (w.1, yhi)],
+                    WINDOW_FILL.filled(),
+                )))
+                .map_err(err)?;
         }
-        for (c, w) in series {
+        for p in shapes {
+            let c = sigma_colour(p.colour);
             chart
                 .draw_series(LineSeries::new(
-                    node_x.iter().copied().zip(w.iter().copied()),
+                    node_x.iter().copied().zip(p.rail_mm.iter().copied()),
                     c.stroke_width(2),
                 ))
                 .map_err(err)?;
-        }
-        for (i, (s, h)) in support_mm.iter().enumerate() {
-            let c = if *s > 0.0 { sigma_colour(i) } else { BLACK };
             chart
                 .draw_series(
                     support_x
                         .iter()
-                        .zip(h)
+                        .zip(&p.supports_mm)
                         .map(|(&x, &h)| TriangleMarker::new((x, h), 4, c.filled())),
                 )
                 .map_err(err)?;

@@ -5,5 +5,4 @@ pub mod figures;
 pub mod files;
 pub mod html;
 pub mod inputs;
-pub mod plots;
 pub(crate) mod style;

@@ -29,9 +29,12 @@ fn fig_err(name: &str) -> impl Fn(String) -> AppError + '_ {
     move |e| AppError::Failed(format!("figure {name}: {e}"))
 }
 
-/// The σ cases of samples.csv: (σ [mm], max, min, std [N] per sample).
+/// One σ case of samples.csv: σ [mm], and max, min, std [N] per sample.
+type McCase = (f64, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The σ cases of samples.csv.
 struct McSamples {
-    cases: Vec<(f64, Vec<f64>, Vec<f64>, Vec<f64>)>,
+    cases: Vec<McCase>,
 }
 
 fn mc_samples(t: &Table) -> Result<McSamples, InputError> {
@@ -39,7 +42,7 @@ fn mc_samples(t: &Table) -> Result<McSamples, InputError> {
     let max = t.numbers(&["max_n", "max"])?;
     let min = t.numbers(&["min_n", "min"])?;
     let std = t.numbers(&["std_n", "std"])?;
-    let mut cases: Vec<(f64, Vec<f64>, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut cases: Vec<McCase> = Vec::new();
     for i in 0..sigma.len() {
         if cases.last().is_none_or(|c| c.0 != sigma[i]) {
             cases.push((sigma[i], Vec::new(), Vec::new(), Vec::new()));

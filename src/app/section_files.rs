@@ -3,6 +3,7 @@
 //! - `nominal_force.csv`: the nominal contact force along the section, raw and filtered;
 //! - `sensitivity.csv`: per support its position, nominal height and the window RMS of its
 //!   column of the affine map;
+//!
 //! and, by `montecarlo` only, for one example section (sample 0) per σ of the run:
 //! - `profiles.csv`: the static equilibrium of the rail, nominal and per example;
 //! - `example_offsets.csv`: the support offsets of each example.

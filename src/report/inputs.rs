@@ -239,13 +239,13 @@ impl Results {
                  spans.json (spans) is there",
             ));
         }
-        if let Some((j, _)) = &mc {
-            if j.get("complete")?.as_bool() != Some(true) {
-                return Err(bad(
-                    &dir.join("summary.json"),
-                    "the run did not finish (complete = false)",
-                ));
-            }
+        if let Some((j, _)) = &mc
+            && j.get("complete")?.as_bool() != Some(true)
+        {
+            return Err(bad(
+                &dir.join("summary.json"),
+                "the run did not finish (complete = false)",
+            ));
         }
         Ok(Self {
             dir: dir.to_path_buf(),

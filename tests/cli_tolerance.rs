@@ -62,9 +62,20 @@ fn bad_limits_are_named() {
         &["limits.min_force_n", "0.01"],
     );
     bad("unknown", "std_max = 3", &["std_max"]);
+    bad(
+        "stdprobonly",
+        "std_exceed_prob = 0.05",
+        &["limits.std_exceed_prob", "no std limit"],
+    );
 }
 
 fn no_answer(tag: &str, limits: &str, samples: &str, must: &[&str]) {
+    no_answer_with(tag, limits, samples, "exact", must);
+    no_answer_with(&format!("{tag}-search"), limits, samples, "search", must);
+}
+
+/// The same messages from both methods (the search checks before it searches).
+fn no_answer_with(tag: &str, limits: &str, samples: &str, method: &str, must: &[&str]) {
     let (d, study) = study_with(tag, limits);
     let out = d.join("out");
     let (code, _, stderr) = run(&[
@@ -72,6 +83,8 @@ fn no_answer(tag: &str, limits: &str, samples: &str, must: &[&str]) {
         study.to_str().unwrap(),
         "--samples",
         samples,
+        "--method",
+        method,
         "--out",
         out.to_str().unwrap(),
     ]);

@@ -2,8 +2,8 @@
 //! Setup: the paper study's section and limits (window std ≤ 0.3 × mean exceeded by at most 5 %,
 //! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds), its 10 000 samples of
 //! seed 20240611.
-//! Goal: (a) the exact σ* from the sorted per-sample thresholds equals the argmin root search's
-//! within its tolerance (1 µm) plus one µm of slack for where in its last bracket Brent stops;
+//! Goal: (a) the exact σ* from the sorted per-sample thresholds lies in the argmin root search's
+//! final bracket (passing, failing], at most its tolerance (1 µm) wide;
 //! (b) a plain Monte Carlo with the same seed at σ*·(1 − 1e-6) satisfies every limit and one at
 //! σ*·(1 + 1e-6) violates the active one; (c) for 20 samples and each criterion, direct
 //! nonlinear simulations at 0.99·σᵢ and 1.01·σᵢ fall on either side of the limit (pass below,
@@ -53,7 +53,16 @@ fn exact_sigma_star_equals_search_and_brute_force() {
         search.sigma_star * 1e3,
         search.evaluations
     );
-    assert!((search.sigma_star - star.sigma_star).abs() <= 2e-6);
+    // the search's final bracket (passing, failing] is at most 1 µm wide and holds the step,
+    // which is the exact σ* (the smallest σ at which the count is inadmissible)
+    assert!(
+        search.passing < star.sigma_star && star.sigma_star <= search.sigma_star,
+        "exact {} outside the search bracket ({}, {}]",
+        star.sigma_star,
+        search.passing,
+        search.sigma_star
+    );
+    assert!(search.sigma_star - search.passing <= 1e-6 * (1.0 + 1e-9));
 
     let ok = |k: &[u64]| {
         k.iter()
@@ -126,7 +135,7 @@ fn exact_sigma_star_equals_search_and_brute_force() {
                 );
                 bracketed += 1;
             } else if t.is_infinite() && passing < 10 {
-                for f in [0.25, 0.5, 0.75] {
+                for f in [0.2, 0.4, 0.8] {
                     let sigma = s.affine_until + f * (thr.direct_cap - s.affine_until);
                     assert!(
                         !criteria.fails(crit, &direct_run(i, sigma)),

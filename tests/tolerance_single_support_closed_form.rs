@@ -7,8 +7,9 @@
 //! x = 0, otherwise docs/model.md defaults; A and B found by bisection of the *direct* nonlinear model
 //! over the offset (independent of the surrogate); p_loss_max = 0.05 at 95 % confidence; 4 000
 //! samples. The head here loses contact outside the window (near the ends) before it does in the
-//! window for about 90 % of the samples, so this case checks the direct resolution of thresholds
-//! (`tolerance_exact_search_and_brute_force` checks the exact path).
+//! window for every sample, so this case checks the direct resolution of thresholds (the closed
+//! forms of the exact path are checked by `surrogate_first_touch_equals_direct` and
+//! `tolerance_exact_search_and_brute_force`).
 //! Goal: ten directly resolved thresholds are bracketed by direct runs at 0.99·σᵢ and 1.01·σᵢ;
 //! the tool's σ* lies below the exact σ (it certifies an upper bound) and its true loss
 //! probability P(σ*) lies within 4 standard errors √(p(1−p)/N) below p_loss_max (the one-sided
@@ -74,7 +75,7 @@ fn single_support_loss_probability_closed_form() {
     let direct = thr
         .samples
         .iter()
-        .filter(|s| s.method != ThresholdMethod::Exact)
+        .filter(|s| s.method == ThresholdMethod::Direct)
         .count();
     let n = errors.samples as f64;
     let se = (p * (1.0 - p) / n).sqrt();

@@ -321,7 +321,7 @@ fn fits(c: &Curves, criteria: &Criteria, n: u64, star: f64, nominal_std: f64) ->
         .zip(&c.failing)
         .map(|(&(cr, p), k)| {
             let ks: Vec<u64> = exact.iter().map(|&j| k[j]).collect();
-            match fit_probit(&xs, &ks, n, star) {
+            match fit_probit(&xs, &ks, n, star, 1.5 * star) {
                 Ok(f) => CriterionFit {
                     name: cr.name().into(),
                     fitted_sigma_mm: f.sigma_at(p, 1.5 * star).map(|s| s * 1e3),
@@ -372,7 +372,7 @@ fn curves_csv(c: &Curves, criteria: &Criteria, n: u64, f: &Fits) -> String {
                 ",{k},{:.6e},{:.6e},{p},{fit},{}",
                 k as f64 / n as f64,
                 upper_bound_one_sided(k, n, criteria.confidence),
-                k == 0 && cf.fit.is_some()
+                (k == 0 || !c.exact[j]) && cf.fit.is_some()
             );
         }
         let qf = |q: &Option<QuantileFit>| {
@@ -426,7 +426,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         }
         TolMethod::Search => {
             clock.start("search");
-            let (star, ev, d) = search(&sur, &criteria, &study.errors, o.progress)?;
+            let (star, ev, d) = search(&sur, &criteria, &study.errors, &nominal, o.progress)?;
             clock.stop();
             (star, None, Some(ev), d)
         }
@@ -506,7 +506,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         direct_runs: thr.as_ref().map_or(0, |t| t.direct_runs),
         direct_cap_mm: thr
             .as_ref()
-            .filter(|t| t.direct_samples > 0)
+            .filter(|t| t.direct_cap.is_finite())
             .map(|t| t.direct_cap * 1e3),
         nominal,
         nominal_std_judged: criteria.judged(&nominal).1,
@@ -605,9 +605,21 @@ fn search(
     sur: &AffineSurrogate,
     criteria: &Criteria,
     errors: &ErrorSettings,
+    nominal: &Indicators,
     show: bool,
 ) -> Result<(SigmaStar, usize, usize), AppError> {
     let n = errors.samples as u64;
+    // the checks of the exact method first, for the same messages: a limit the nominal section
+    // fails, or one the sample count cannot certify
+    let pre: Vec<Vec<f64>> = criteria
+        .list
+        .iter()
+        .map(|&(c, _)| {
+            let t = if criteria.fails(c, nominal) { 0.0 } else { f64::INFINITY };
+            vec![t; errors.samples]
+        })
+        .collect();
+    crate::tolerance::sigma_star(&pre, criteria, nominal).map_err(no_answer)?;
     let bar = progress_bar(0, "Monte Carlo runs", show);
     bar.set_message("search");
     let eval = |sigma: f64| {

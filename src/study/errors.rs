@@ -95,8 +95,10 @@ pub struct LimitSettings {
     /// Window std ≤ this [N], > 0. Optional; excludes `std_max_ratio`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub std_max_n: Option<f64>,
-    /// Admissible probability that a section exceeds its std limit, in (0, 1). Default 0.05.
-    pub std_exceed_prob: f64,
+    /// Admissible probability that a section exceeds its std limit, in (0, 1). Default 0.05
+    /// (`DEFAULT_STD_EXCEED_PROB`); only with `std_max_ratio` or `std_max_n`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub std_exceed_prob: Option<f64>,
     /// Admissible probability of contact loss in the window, in (0, 1). Default 0.01.
     pub p_loss_max: f64,
     /// Window max force < this [N] (a section reaching it fails), > 0. Optional; needs
@@ -125,7 +127,7 @@ impl Default for LimitSettings {
             indicators: JudgedIndicators::Raw,
             std_max_ratio: None,
             std_max_n: None,
-            std_exceed_prob: 0.05,
+            std_exceed_prob: None,
             p_loss_max: 0.01,
             max_force_n: None,
             max_exceed_prob: None,
@@ -167,7 +169,15 @@ fn check_pair(
     }
 }
 
+/// Admissible probability of exceeding the std limit when `std_exceed_prob` is not given.
+pub const DEFAULT_STD_EXCEED_PROB: f64 = 0.05;
+
 impl LimitSettings {
+    /// `std_exceed_prob`, or its default 0.05.
+    pub fn std_exceed_prob_or_default(&self) -> f64 {
+        self.std_exceed_prob.unwrap_or(DEFAULT_STD_EXCEED_PROB)
+    }
+
     /// Checks every field, naming the first offending key.
     pub fn validate(&self) -> Result<(), ModelError> {
         if let (Some(r), Some(n)) = (self.std_max_ratio, self.std_max_n) {
@@ -185,7 +195,17 @@ impl LimitSettings {
         if let Some(n) = self.std_max_n {
             check_positive("limits.std_max_n", n)?;
         }
-        check_prob("limits.std_exceed_prob", self.std_exceed_prob)?;
+        if let Some(p) = self.std_exceed_prob {
+            check_prob("limits.std_exceed_prob", p)?;
+            if self.std_max_ratio.is_none() && self.std_max_n.is_none() {
+                return Err(invalid(
+                    "limits.std_exceed_prob",
+                    p,
+                    "has no std limit to apply to: set limits.std_max_ratio or limits.std_max_n, \
+                     or remove it",
+                ));
+            }
+        }
         check_prob("limits.p_loss_max", self.p_loss_max)?;
         check_pair(
             "limits.max_force_n",

@@ -4,9 +4,10 @@
 //! the criterion's signed margin (`Criteria::margin`), each trial σ a direct simulation resumed
 //! from the surrogate's stored states.
 //!
-//! The bracket is [lo, cap]: the sample passes at `lo` (exact, affine) and is simulated at `cap`;
-//! a criterion it still passes at `cap` is taken to pass on the whole of (lo, cap] and its
-//! threshold lies beyond the resolved range (∞). The margin is continuous in σ while contact
+//! The sample passes at `lo` (exact, affine) and is simulated at the middle of (lo, cap] and at
+//! `cap`; the first of these probes at which a criterion fails closes its bracket, and a
+//! criterion it passes at both is taken to pass on the whole of (lo, cap]: its threshold lies
+//! beyond the resolved range (∞). The margin is continuous in σ while contact
 //! holds and steps up where contact is lost in the window, so Brent converges to the first
 //! failing σ either way (its bisection steps guarantee it); the threshold reported is the
 //! smallest failing σ evaluated, within `tol` of a passing one where the margin is monotone.
@@ -89,10 +90,16 @@ pub(crate) fn resolve_sample(
             continue;
         }
         let crit = criteria.list[c].0;
-        if !criteria.fails(crit, &along.at(cap)) {
+        // probes at the middle and the end of (lo, cap]: the first failing one closes the bracket
+        let mid = 0.5 * (lo + cap);
+        let (a, b) = if criteria.fails(crit, &along.at(mid)) {
+            (below, mid)
+        } else if criteria.fails(crit, &along.at(cap)) {
+            (mid, cap)
+        } else {
             *sc = f64::INFINITY;
             continue;
-        }
+        };
         let problem = MarginOf {
             along: &along,
             criteria,
@@ -100,12 +107,12 @@ pub(crate) fn resolve_sample(
         };
         // Brent's result is only a starting point for the read-out below: with a step in the
         // margin the iterate with the smallest |f| need not be the failing end.
-        let brent = Executor::new(problem, BrentRoot::new(below, cap, tol))
+        let brent = Executor::new(problem, BrentRoot::new(a, b, tol))
             .configure(|s| s.max_iters(MAX_ITERS))
             .run();
         if brent.is_err() {
             // no sign change seen by Brent (a margin of exactly 0 at an end): plain bisection
-            let (mut a, mut b) = (below, cap);
+            let (mut a, mut b) = (a, b);
             while b - a > tol {
                 let mid = 0.5 * (a + b);
                 if criteria.fails(crit, &along.at(mid)) {

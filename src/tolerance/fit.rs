@@ -141,7 +141,13 @@ impl ProbitFit {
 /// the points with 0 < k_j < n (the probit of 0 or 1 is infinite), non-decreasing at every σ_j > 0
 /// of the grid (also where no sample fails, so the model-based part stays monotone). Needs at
 /// least 3 data points.
-pub fn fit_probit(sigma: &[f64], k: &[u64], n: u64, sigma_ref: f64) -> Result<ProbitFit, String> {
+pub fn fit_probit(
+    sigma: &[f64],
+    k: &[u64],
+    n: u64,
+    sigma_ref: f64,
+    top: f64,
+) -> Result<ProbitFit, String> {
     let nf = n as f64;
     let mut rows = Vec::new();
     let (mut y, mut w) = (Vec::new(), Vec::new());
@@ -164,10 +170,11 @@ pub fn fit_probit(sigma: &[f64], k: &[u64], n: u64, sigma_ref: f64) -> Result<Pr
             rows.len()
         ));
     }
-    // d/du (a + b u + c u²) = b + 2 c u ≥ 0 at every grid point, and c ≤ 0: the derivative then
-    // falls with u, so it is ≥ 0 for every σ below the grid's top, down to σ → 0
+    // d/du (a + b u + c u²) = b + 2 c u ≥ 0 at every fitted σ and at `top`, and c ≤ 0: the
+    // derivative then falls with u, so it is ≥ 0 for every σ up to `top`, down to σ → 0
     let d: Vec<Vec<f64>> = sigma
         .iter()
+        .chain(std::iter::once(&top))
         .filter(|&&s| s > 0.0)
         .map(|&s| vec![0.0, 1.0, 2.0 * (s / sigma_ref).ln()])
         .chain(std::iter::once(vec![0.0, 0.0, -1.0]))
@@ -182,7 +189,7 @@ pub fn fit_probit(sigma: &[f64], k: &[u64], n: u64, sigma_ref: f64) -> Result<Pr
         .sqrt();
     Ok(ProbitFit {
         fit: Fit {
-            model: "probit(P) = a + b·u + c·u², u = ln(σ/σ_ref), c ≤ 0, non-decreasing for σ up to the grid's top".into(),
+            model: "probit(P) = a + b·u + c·u², u = ln(σ/σ_ref), c ≤ 0, non-decreasing for σ up to the grid's top (c = 0: a lognormal law)".into(),
             coefficients: beta,
             rms_residual: rms,
             points: rows.len(),
@@ -268,7 +275,7 @@ mod tests {
             .iter()
             .map(|&s| (phi(2.0 + 3.0 * (s / 0.01f64).ln()) * n as f64).round() as u64)
             .collect();
-        let f = fit_probit(&sig, &k, n, 0.01).unwrap();
+        let f = fit_probit(&sig, &k, n, 0.01, 0.05).unwrap();
         let c = &f.fit.coefficients;
         assert!(
             (c[0] - 2.0).abs() < 1e-3 && (c[1] - 3.0).abs() < 1e-2 && c[2].abs() < 1e-2,

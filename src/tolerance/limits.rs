@@ -78,10 +78,10 @@ impl Criteria {
     pub fn new(l: &LimitSettings) -> Self {
         let mut list = vec![(Criterion::Loss, l.p_loss_max)];
         if let Some(r) = l.std_max_ratio {
-            list.push((Criterion::StdRatio(r), l.std_exceed_prob));
+            list.push((Criterion::StdRatio(r), l.std_exceed_prob_or_default()));
         }
         if let Some(s) = l.std_max_n {
-            list.push((Criterion::StdAbs(s), l.std_exceed_prob));
+            list.push((Criterion::StdAbs(s), l.std_exceed_prob_or_default()));
         }
         if let (Some(x), Some(p)) = (l.max_force_n, l.max_exceed_prob) {
             list.push((Criterion::Max(x), p));

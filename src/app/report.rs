@@ -327,6 +327,158 @@ fn std_limit_n(j: &Json) -> Option<(f64, String)> {
     }
 }
 
+fn spans_section(j: &Json) -> Result<String, InputError> {
+    let src = "spans.json";
+    let mut h = String::from(
+        "<h2>Span layouts and speeds</h2>\n<p>One row per layout of the study's <code>[spans]</code> \
+         table: the nominal window std and the exact σ* with its tolerance and active limit.</p>\n\
+         <table>\n<tr><th>span [m]</th><th>speed [km/h]</th><th>supports</th><th>section [m]</th>\
+         <th>nominal std [N]</th><th>nominal max [N]</th><th>σ* [mm]</th><th>± T [mm]</th>\
+         <th>active limit</th></tr>\n",
+    );
+    for (i, l) in j.arr("layouts")?.iter().enumerate() {
+        let k = |f: &str| format!("/layouts/{i}/{f}");
+        let n = |f: &str| j.num(&format!("layouts/{i}/{f}"));
+        let star = match l.get("sigma_star_mm").and_then(|v| v.as_f64()) {
+            Some(v) => num_cell(src, &k("sigma_star_mm"), v, Some(3)),
+            None => "<td>–</td>".into(),
+        };
+        let t = match l.get("tolerance_mm").and_then(|v| v.as_f64()) {
+            Some(v) => num_cell(src, &k("tolerance_mm"), v, Some(1)),
+            None => "<td>–</td>".into(),
+        };
+        let active = l
+            .get("active_limit")
+            .and_then(|v| v.as_str())
+            .map(|a| format!("<code>{}</code>", esc(a)))
+            .or_else(|| l.get("no_answer").and_then(|v| v.as_str()).map(esc))
+            .unwrap_or_default();
+        let _ = writeln!(
+            h,
+            "<tr>{}{}{}{}{}{}{star}{t}<td>{active}</td></tr>",
+            num_cell(src, &k("span_m"), n("span_m")?, Some(2)),
+            num_cell(src, &k("speed_kmh"), n("speed_kmh")?, Some(1)),
+            num_cell(src, &k("n_supports"), n("n_supports")?, Some(0)),
+            num_cell(src, &k("section_m"), n("section_m")?, Some(1)),
+            num_cell(src, &k("nominal/std"), n("nominal/std")?, Some(3)),
+            num_cell(src, &k("nominal/max"), n("nominal/max")?, Some(2)),
+        );
+    }
+    h.push_str("</table>\n");
+    if let Ok(b) = j.get("best")
+        && !b.is_null()
+    {
+        let _ = writeln!(
+            h,
+            "<p>Optimum of {} over {}: {} = {} with σ* = {} mm. {}</p>",
+            esc(b.get("objective").and_then(|v| v.as_str()).unwrap_or("")),
+            esc(b.get("parameter").and_then(|v| v.as_str()).unwrap_or("")),
+            esc(b.get("parameter").and_then(|v| v.as_str()).unwrap_or("")),
+            span(src, "/best/value", j.num("best/value")?, 3),
+            j.num("best/layout/sigma_star_mm")
+                .map(|v| span(src, "/best/layout/sigma_star_mm", v, 3))
+                .unwrap_or_else(|_| "–".into()),
+            esc(b.get("note").and_then(|v| v.as_str()).unwrap_or(""))
+        );
+    }
+    Ok(h)
+}
+
+/// σ* and nominal std against span length (at the most common speed) and against speed (at
+/// the most common span length).
+fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
+    let layouts = j.arr("layouts")?;
+    let get = |l: &serde_json::Value, k: &str| l.pointer(k).and_then(|v| v.as_f64());
+    let rows: Vec<(f64, f64, Option<f64>, f64)> = layouts
+        .iter()
+        .filter_map(|l| {
+            Some((
+                get(l, "/span_m")?,
+                get(l, "/speed_kmh")?,
+                get(l, "/sigma_star_mm"),
+                get(l, "/nominal/std")?,
+            ))
+        })
+        .collect();
+    let best = j.get("best").ok().filter(|b| !b.is_null()).and_then(|b| {
+        Some((
+            get(b, "/layout/span_m")?,
+            get(b, "/layout/speed_kmh")?,
+            get(b, "/layout/sigma_star_mm")?,
+        ))
+    });
+    let param = j.str("best/parameter").unwrap_or("");
+    let mode = |v: Vec<f64>| -> Option<f64> {
+        let mut best: Option<(f64, usize)> = None;
+        for &x in &v {
+            let c = v.iter().filter(|&&y| y == x).count();
+            if best.is_none_or(|b| c > b.1) {
+                best = Some((x, c));
+            }
+        }
+        best.map(|b| b.0)
+    };
+    if let Some(speed) = mode(rows.iter().map(|r| r.1).collect()) {
+        let mut pts: Vec<(f64, Option<f64>, f64)> = rows
+            .iter()
+            .filter(|r| r.1 == speed)
+            .map(|r| (r.0, r.2, r.3))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if pts.len() > 1 {
+            let b = best
+                .filter(|b| b.1 == speed && param.contains("span"))
+                .map(|b| (b.0, b.2));
+            if let Ok(svg) = figures::span_study(
+                "regular span length L [m]",
+                &pts,
+                b,
+                &format!("σ* and nominal window std against span length at {speed} km/h"),
+            ) {
+                out.push(Figure {
+                    file: "spans_length.svg".into(),
+                    svg,
+                    caption:
+                        "Top: the largest admissible σ of the support errors for each regular \
+                              span length (higher is more tolerant), with the argmin optimum in \
+                              red; bottom: the nominal section's window std."
+                            .into(),
+                });
+            }
+        }
+    }
+    if let Some(span_m) = mode(rows.iter().map(|r| r.0).collect()) {
+        let mut pts: Vec<(f64, Option<f64>, f64)> = rows
+            .iter()
+            .filter(|r| r.0 == span_m)
+            .map(|r| (r.1, r.2, r.3))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pts.dedup_by(|a, b| a.0 == b.0);
+        if pts.len() > 1 {
+            let b = best
+                .filter(|b| b.0 == span_m && param.contains("speed"))
+                .map(|b| (b.1, b.2));
+            if let Ok(svg) = figures::span_study(
+                "speed [km/h]",
+                &pts,
+                b,
+                &format!("σ* and nominal window std against speed with {span_m} m spans"),
+            ) {
+                out.push(Figure {
+                    file: "spans_speed.svg".into(),
+                    svg,
+                    caption: "Top: the largest admissible σ at each speed; bottom: the nominal \
+                              window std: how much installation tolerance a slower or faster \
+                              service gives or costs."
+                        .into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Runs the report on `dir`.
 pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
     let r = Results::read(dir).map_err(bad)?;
@@ -336,11 +488,7 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         r.mc.as_ref()
             .map(|m| m.0.str("study").map(str::to_string))
             .or_else(|| r.tol.as_ref().map(|t| t.0.str("study").map(str::to_string)))
-            .or_else(|| {
-                r.spans
-                    .as_ref()
-                    .map(|s| s.0.str("study").map(str::to_string))
-            })
+            .or_else(|| r.spans.as_ref().map(|s| s.str("study").map(str::to_string)))
             .expect("at least one result")
             .map_err(bad)?;
     let mut seeds = Vec::new();
@@ -485,6 +633,16 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         r.tol.as_ref().map(|(j, t, c)| (j, c.as_ref(), t.as_ref()))
     {
         tol_figures(j, curves, thr, &mut figs)?;
+    }
+    if let Some(j) = &r.spans {
+        if version.is_empty() {
+            version = j.str("tool_version").map_err(bad)?.to_string();
+        }
+        if seeds.is_empty() {
+            seeds.push(format!("seed {}", j.num("seed").map_err(bad)?));
+        }
+        sections.push(spans_section(j).map_err(bad)?);
+        spans_figures(j, &mut figs).map_err(bad)?;
     }
     if let Some(sens) = &r.sensitivity {
         let x = sens.numbers(&["x_m"]).map_err(bad)?;

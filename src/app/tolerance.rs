@@ -615,7 +615,11 @@ fn search(
         .list
         .iter()
         .map(|&(c, _)| {
-            let t = if criteria.fails(c, nominal) { 0.0 } else { f64::INFINITY };
+            let t = if criteria.fails(c, nominal) {
+                0.0
+            } else {
+                f64::INFINITY
+            };
             vec![t; errors.samples]
         })
         .collect();

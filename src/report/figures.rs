@@ -573,3 +573,71 @@ pub fn sensitivity(x: &[f64], rms: &[f64], title: &str) -> Result<String, String
     }
     Ok(svg)
 }
+
+/// One series of a span study: σ* and the nominal std against a parameter (span length or
+/// speed), two panels sharing the x axis, with the optimum marked where there is one.
+pub fn span_study(
+    x_desc: &str,
+    points: &[(f64, Option<f64>, f64)],
+    best: Option<(f64, f64)>,
+    title: &str,
+) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = canvas(&mut svg, 640);
+        root.fill(&WHITE).map_err(err)?;
+        let (title_area, rest) = root.split_vertically(36);
+        title_area.titled(title, ("sans-serif", 22)).map_err(err)?;
+        let blue = RGBColor(31, 119, 180);
+        let grey = RGBColor(90, 90, 90);
+        let mut keys = vec![
+            ("σ* [mm]".to_string(), Key::Line(blue, 2)),
+            ("nominal window std [N]".to_string(), Key::Line(grey, 2)),
+        ];
+        if best.is_some() {
+            keys.push(("optimum (argmin)".to_string(), Key::Marker(NOMINAL_RED)));
+        }
+        let area = legend_strip(&rest, &keys)?;
+        let (top, bottom) = area.split_vertically(285);
+        let (x0, x1) = range(points.iter().map(|p| p.0).chain(best.iter().map(|b| b.0)));
+        let stars: Vec<(f64, f64)> = points
+            .iter()
+            .filter_map(|p| p.1.map(|s| (p.0, s)))
+            .collect();
+        let (ylo, yhi) = range(stars.iter().map(|p| p.1).chain(best.iter().map(|b| b.1)));
+        let mut chart = axes(&top, None, (x0, x1), (ylo, yhi), "", "σ* [mm]")?;
+        chart
+            .draw_series(LineSeries::new(stars.clone(), blue.stroke_width(2)))
+            .map_err(err)?;
+        chart
+            .draw_series(stars.iter().map(|&p| Circle::new(p, 4, blue.filled())))
+            .map_err(err)?;
+        if let Some(b) = best {
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    b,
+                    8,
+                    NOMINAL_RED.filled(),
+                )))
+                .map_err(err)?;
+        }
+        let stds: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.2)).collect();
+        let (slo, shi) = range(stds.iter().map(|p| p.1));
+        let mut chart = axes(
+            &bottom,
+            None,
+            (x0, x1),
+            (slo, shi),
+            x_desc,
+            "nominal std [N]",
+        )?;
+        chart
+            .draw_series(LineSeries::new(stds.clone(), grey.stroke_width(2)))
+            .map_err(err)?;
+        chart
+            .draw_series(stds.iter().map(|&p| Circle::new(p, 4, grey.filled())))
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(svg)
+}

@@ -155,8 +155,8 @@ pub struct Results {
     pub mc: Option<(Json, Table)>,
     /// `tolerance.json`, and `thresholds.csv` / `curves.csv` where the exact method wrote them.
     pub tol: Option<(Json, Option<Table>, Option<Table>)>,
-    /// `spans.json` and `layouts.csv` of `spans`.
-    pub spans: Option<(Json, Table, Option<Table>)>,
+    /// `spans.json` of `spans` (its `layouts.csv` must be there too; the page reads the JSON).
+    pub spans: Option<Json>,
     /// `nominal_force.csv`.
     pub nominal_force: Option<Table>,
     /// `sensitivity.csv`.
@@ -221,17 +221,13 @@ impl Results {
                 Ok((j, table(dir, "thresholds.csv")?, table(dir, "curves.csv")?))
             })
             .transpose()?;
-        let spans = json(dir, "spans.json")?
-            .map(|j| -> Result<_, InputError> {
-                let layouts = table(dir, "layouts.csv")?.ok_or_else(|| {
-                    bad(
-                        &dir.join("layouts.csv"),
-                        "missing (it belongs to spans.json)",
-                    )
-                })?;
-                Ok((j, layouts, table(dir, "candidates.csv")?))
-            })
-            .transpose()?;
+        let spans = json(dir, "spans.json")?;
+        if spans.is_some() && !dir.join("layouts.csv").is_file() {
+            return Err(bad(
+                &dir.join("layouts.csv"),
+                "missing (it belongs to spans.json)",
+            ));
+        }
         if mc.is_none() && tol.is_none() && spans.is_none() {
             return Err(bad(
                 dir,

@@ -91,4 +91,22 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// What-if span layouts and speeds: σ* of every layout of the study's `[spans]` table and
+    /// the argmin-refined optimum.
+    Spans {
+        /// Study file (TOML) with a `[spans]` table.
+        study: PathBuf,
+        /// Samples per layout (default: the study's `errors.samples`).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Output folder (default: reports/<study name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the answer as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }

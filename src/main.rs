@@ -1,6 +1,7 @@
 use clap::Parser;
 
 use ocrtol::app::montecarlo::{McOptions, montecarlo, summary_table};
+use ocrtol::app::spans::{SpansOptions, spans, spans_table};
 use ocrtol::app::tolerance::{TolOptions, tolerance, tolerance_table};
 use ocrtol::app::{self, AppError};
 use ocrtol::cli::{Cli, Command, Method, TolMethod};
@@ -69,6 +70,29 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
             } else {
                 print!("{}", tolerance_table(&r));
+                println!("wrote {}", dir.display());
+            }
+            Ok(())
+        }
+        Command::Spans {
+            study,
+            samples,
+            out,
+            json,
+            threads,
+        } => {
+            set_threads(threads)?;
+            let s = app::load_study(&study)?;
+            let opts = SpansOptions {
+                samples,
+                out,
+                progress: !json,
+            };
+            let (r, dir) = spans(&s, &opts)?;
+            if json {
+                println!("{}", serde_json::to_string(&r).expect("report serialises"));
+            } else {
+                print!("{}", spans_table(&r));
                 println!("wrote {}", dir.display());
             }
             Ok(())

@@ -2,6 +2,7 @@
 //! files, runs the pure layers, writes results.
 
 pub mod montecarlo;
+pub mod spans;
 pub mod tolerance;
 
 use std::path::{Path, PathBuf};

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 pub use errors::{Distribution, ErrorSettings, JudgedIndicators, LimitSettings};
 
+use crate::layout::SpansSettings;
 use crate::model::{
     ContactSettings, DampingSettings, FlangeSettings, ModelError, PantographSettings, RailSettings,
     SectionSettings,
@@ -41,6 +42,9 @@ pub struct Study {
     pub errors: ErrorSettings,
     /// `[limits]`: acceptance limits (read by the tolerance search).
     pub limits: LimitSettings,
+    /// `[spans]`: layouts and operating parameters of a span study (read by `ocrtol spans`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spans: Option<SpansSettings>,
 }
 
 impl Default for Study {
@@ -58,6 +62,7 @@ impl Default for Study {
             window: Default::default(),
             errors: Default::default(),
             limits: Default::default(),
+            spans: None,
         }
     }
 }
@@ -108,6 +113,9 @@ impl Study {
         self.run.validate()?;
         self.errors.validate()?;
         self.limits.validate()?;
+        if let Some(s) = &self.spans {
+            s.validate()?;
+        }
         Ok(())
     }
 

@@ -1,0 +1,574 @@
+//! `ocrtol spans`: what-if span layouts and speeds (σ* per layout) and the argmin-refined
+//! optimum. Results in a folder: spans.json, layouts.csv, candidates.csv, study.resolved.toml.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{AppError, io_fail, progress_bar, remove_stale};
+use crate::layout::{self, Candidate, Objective, OptMethod, Row, Source, SpanStudy};
+use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::study::Study;
+use crate::tolerance::Progress;
+
+/// Options of the command line that override the study.
+#[derive(Debug, Clone)]
+pub struct SpansOptions {
+    /// Samples per layout (default: the study's `errors.samples`).
+    pub samples: Option<usize>,
+    /// Output folder.
+    pub out: Option<PathBuf>,
+    /// Show progress bars on stderr.
+    pub progress: bool,
+}
+
+/// Units of the numbers in spans.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct Units {
+    /// Lengths.
+    pub length: &'static str,
+    /// Speeds.
+    pub speed: &'static str,
+    /// Forces.
+    pub force: &'static str,
+    /// σ* and tolerances.
+    pub sigma: &'static str,
+    /// Times.
+    pub time: &'static str,
+}
+
+const UNITS: Units = Units {
+    length: "m",
+    speed: "km/h",
+    force: "N",
+    sigma: "mm",
+    time: "s",
+};
+
+/// One layout in spans.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct LayoutReport {
+    /// Regular span [m].
+    pub span_m: f64,
+    /// Speed [km/h].
+    pub speed_kmh: f64,
+    /// Further study keys of the case (dotted path → value).
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// Supports, end supports included.
+    pub n_supports: usize,
+    /// Regular spans.
+    pub regular_spans: usize,
+    /// Regular spans in the window.
+    pub window_spans: usize,
+    /// Flanges.
+    pub n_flanges: usize,
+    /// Section length [m].
+    pub section_m: f64,
+    /// Window [m].
+    pub window_m: [f64; 2],
+    /// Static-contact start [m].
+    pub x_start_m: f64,
+    /// Whether the counts were held fixed (refinement) instead of rounded from the span.
+    pub counts_fixed: bool,
+    /// Judged nominal window indicators [N].
+    pub nominal: layout::Nominal,
+    /// Whether the nominal section loses contact in the window.
+    pub nominal_contact_loss: bool,
+    /// Largest admissible σ [mm] (null: no admissible σ, see `no_answer`).
+    pub sigma_star_mm: Option<f64>,
+    /// Tolerance to specify ±k·σ* [mm].
+    pub tolerance_mm: Option<f64>,
+    /// Study key of the binding limit.
+    pub active_limit: Option<String>,
+    /// Why no σ is admissible.
+    pub no_answer: Option<String>,
+    /// Samples whose thresholds needed direct simulation.
+    pub direct_samples: usize,
+    /// Wall time of this layout [s].
+    pub elapsed_s: f64,
+}
+
+impl From<&Row> for LayoutReport {
+    fn from(r: &Row) -> Self {
+        let l = &r.layout;
+        let o = &r.outcome;
+        Self {
+            span_m: r.case.span_m,
+            speed_kmh: r.case.speed_kmh,
+            parameters: r.case.set.iter().cloned().collect(),
+            n_supports: l.n_supports,
+            regular_spans: l.regular_spans,
+            window_spans: l.window_spans,
+            n_flanges: l.n_flanges,
+            section_m: l.section_m,
+            window_m: [l.window_m.0, l.window_m.1],
+            x_start_m: l.x_start_m,
+            counts_fixed: r.case.fixed_counts.is_some(),
+            nominal: o.nominal,
+            nominal_contact_loss: o.nominal_contact_loss,
+            sigma_star_mm: o.sigma_star_mm,
+            tolerance_mm: o.tolerance_mm,
+            active_limit: o.active_limit.clone(),
+            no_answer: o.no_answer.clone(),
+            direct_samples: o.direct_samples,
+            elapsed_s: o.elapsed_s,
+        }
+    }
+}
+
+/// The optimum in spans.json.
+#[derive(Debug, Clone, Serialize)]
+pub struct BestReport {
+    /// Parameter optimised.
+    pub parameter: String,
+    /// Objective.
+    pub objective: Objective,
+    /// argmin minimiser.
+    pub method: OptMethod,
+    /// Range searched.
+    pub range: [f64; 2],
+    /// Index of the best grid point in `layouts`.
+    pub grid_best: usize,
+    /// Bracket of the refinement.
+    pub bracket: [f64; 2],
+    /// (regular spans, window spans) held fixed in the bracket.
+    pub fixed_counts: Option<(usize, usize)>,
+    /// The best grid point lies at an end of its grid line.
+    pub at_grid_edge: bool,
+    /// Best parameter value.
+    pub value: f64,
+    /// Grid point or refinement.
+    pub source: Source,
+    /// Evaluations of the refinement.
+    pub evaluations: usize,
+    /// Why argmin stopped.
+    pub termination: Option<String>,
+    /// The best layout.
+    pub layout: LayoutReport,
+    /// The caveat of the refinement.
+    pub note: String,
+}
+
+/// spans.json (and the `--json` output).
+#[derive(Debug, Clone, Serialize)]
+pub struct SpansReport {
+    /// Version of this file's layout.
+    pub format_version: u32,
+    /// Study name.
+    pub study: String,
+    /// ocrtol version that produced it.
+    pub tool_version: String,
+    /// Units of the numbers.
+    pub units: Units,
+    /// Master seed of the samples (the same samples for every layout).
+    pub seed: u64,
+    /// Samples per layout.
+    pub samples: usize,
+    /// Indicators judged by the std and force limits: raw or filtered.
+    pub indicators: String,
+    /// Layout rule constants: regular spans = round(regular_length_m / L), window spans =
+    /// round(window_length_m / L) [m].
+    pub regular_length_m: f64,
+    /// See `regular_length_m`.
+    pub window_length_m: f64,
+    /// Every layout, in the order of the grid, then the cases.
+    pub layouts: Vec<LayoutReport>,
+    /// Distinct layouts evaluated (equal layouts are evaluated once).
+    pub distinct_layouts: usize,
+    /// The refined optimum (null without `[spans.optimise]`).
+    pub best: Option<BestReport>,
+    /// Wall time of the layouts, of the refinement and in total [s].
+    pub layouts_s: f64,
+    /// See `layouts_s`.
+    pub refinement_s: f64,
+    /// See `layouts_s`.
+    pub elapsed_s: f64,
+}
+
+const SPANS: &str = "spans.json";
+const LAYOUTS: &str = "layouts.csv";
+const CANDIDATES: &str = "candidates.csv";
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x}"))
+}
+
+fn quote(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The parameter keys of the study's layouts, in first-seen order.
+fn param_keys(rows: &[&Row]) -> Vec<String> {
+    let mut keys: Vec<String> = Vec::new();
+    for r in rows {
+        for (k, _) in &r.case.set {
+            if !keys.contains(k) {
+                keys.push(k.clone());
+            }
+        }
+    }
+    keys
+}
+
+fn row_cells(r: &Row, keys: &[String]) -> String {
+    let l = &r.layout;
+    let o = &r.outcome;
+    let mut s = format!("{},{}", r.case.span_m, r.case.speed_kmh);
+    for k in keys {
+        let _ = write!(s, ",{}", opt(r.case.get(k)));
+    }
+    let _ = write!(
+        s,
+        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        l.n_supports,
+        l.regular_spans,
+        l.window_spans,
+        l.section_m,
+        l.window_m.0,
+        l.window_m.1,
+        o.nominal.mean,
+        o.nominal.std,
+        o.nominal.max,
+        o.nominal.min,
+        opt(o.sigma_star_mm),
+        opt(o.tolerance_mm),
+        o.active_limit.as_deref().unwrap_or(""),
+        quote(o.no_answer.as_deref().unwrap_or("")),
+        o.direct_samples,
+        o.nominal_contact_loss,
+    );
+    s
+}
+
+fn header_cells(keys: &[String]) -> String {
+    let mut s = String::from("span_m,speed_kmh");
+    for k in keys {
+        let _ = write!(s, ",{}", quote(k));
+    }
+    s.push_str(
+        ",n_supports,regular_spans,window_spans,section_m,window_start_m,window_end_m,\
+         nominal_mean_n,nominal_std_n,nominal_max_n,nominal_min_n,sigma_star_mm,tolerance_mm,\
+         active_limit,no_answer,direct_samples,nominal_contact_loss",
+    );
+    s
+}
+
+/// layouts.csv: one row per layout (no timings: the file is identical for any thread count).
+pub fn layouts_csv(r: &SpanStudy) -> String {
+    let rows: Vec<&Row> = r.layouts.iter().collect();
+    let keys = param_keys(&rows);
+    let mut s = format!("layout,{}\n", header_cells(&keys));
+    for (i, row) in r.layouts.iter().enumerate() {
+        let _ = writeln!(s, "{i},{}", row_cells(row, &keys));
+    }
+    s
+}
+
+/// candidates.csv: every candidate of the optimisation in evaluation order.
+pub fn candidates_csv(c: &[Candidate]) -> String {
+    let rows: Vec<&Row> = c.iter().map(|c| &c.row).collect();
+    let keys = param_keys(&rows);
+    let mut s = format!(
+        "order,source,layout,value,cost,counts_fixed,{}\n",
+        header_cells(&keys)
+    );
+    for c in c {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{}",
+            c.order,
+            match c.source {
+                Source::Grid => "grid",
+                Source::Refinement => "refinement",
+            },
+            c.layout_index.map_or(String::new(), |i| i.to_string()),
+            c.value,
+            c.cost,
+            c.row.case.fixed_counts.is_some(),
+            row_cells(&c.row, &keys)
+        );
+    }
+    s
+}
+
+/// The command line's progress bars as a [`Progress`] observer.
+struct Bar {
+    show: bool,
+    bar: std::sync::Mutex<indicatif::ProgressBar>,
+}
+
+impl Progress for Bar {
+    fn start(&self, phase: &str, total: usize) {
+        let unit = if phase == "layouts" {
+            "layouts"
+        } else {
+            "evaluations (at most)"
+        };
+        let b = progress_bar(total as u64, unit, self.show);
+        b.set_message(phase.to_string());
+        *self.bar.lock().expect("progress bar") = b;
+    }
+    fn inc(&self, k: usize) {
+        self.bar.lock().expect("progress bar").inc(k as u64);
+    }
+    fn finish(&self) {
+        self.bar.lock().expect("progress bar").finish_and_clear();
+    }
+}
+
+/// Times the two phases of the run.
+struct Timed<'a> {
+    inner: &'a dyn Progress,
+    times: std::sync::Mutex<Vec<(String, Instant, f64)>>,
+}
+
+impl Progress for Timed<'_> {
+    fn start(&self, phase: &str, total: usize) {
+        self.times
+            .lock()
+            .expect("times")
+            .push((phase.into(), Instant::now(), 0.0));
+        self.inner.start(phase, total);
+    }
+    fn inc(&self, k: usize) {
+        self.inner.inc(k);
+    }
+    fn finish(&self) {
+        if let Some(t) = self.times.lock().expect("times").last_mut() {
+            t.2 = t.1.elapsed().as_secs_f64();
+        }
+        self.inner.finish();
+    }
+}
+
+/// Runs the span study; writes study.resolved.toml, layouts.csv, candidates.csv and spans.json
+/// (last: a folder holds a finished run exactly when it holds spans.json).
+pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), AppError> {
+    let t0 = Instant::now();
+    let study = super::with_samples(study, o.samples)?;
+    layout::check(&study)?;
+    let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
+    ensure_writable_dir(&dir)
+        .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
+    remove_stale(&dir, &[SPANS, LAYOUTS, CANDIDATES])?;
+    let p = dir.join("study.resolved.toml");
+    let header = format!(
+        "# Study {} fully resolved by ocrtol {} (every default written out).\n",
+        study.name,
+        env!("CARGO_PKG_VERSION")
+    );
+    write_atomic(&p, (header + &study.to_toml()).as_bytes()).map_err(io_fail(&p))?;
+
+    let bar = Bar {
+        show: o.progress,
+        bar: std::sync::Mutex::new(indicatif::ProgressBar::hidden()),
+    };
+    let timed = Timed {
+        inner: &bar,
+        times: std::sync::Mutex::new(Vec::new()),
+    };
+    let r = layout::run(&study, &timed)?;
+    let times = timed.times.into_inner().expect("times");
+    let phase = |n: &str| {
+        times
+            .iter()
+            .filter(|t| t.0 == n)
+            .fold(0.0, |a, t| a + t.2)
+    };
+    let spans = study.spans.clone().unwrap_or_default();
+    let report = SpansReport {
+        format_version: 1,
+        study: study.name.clone(),
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+        units: UNITS,
+        seed: study.errors.seed,
+        samples: study.errors.samples,
+        indicators: match study.limits.indicators {
+            crate::study::JudgedIndicators::Raw => "raw",
+            crate::study::JudgedIndicators::Filtered => "filtered",
+        }
+        .into(),
+        regular_length_m: spans.regular_length_m,
+        window_length_m: spans.window_length_m,
+        layouts: r.layouts.iter().map(LayoutReport::from).collect(),
+        distinct_layouts: r.distinct_layouts,
+        best: r.optimum.as_ref().map(|b| BestReport {
+            parameter: b.parameter.clone(),
+            objective: b.objective,
+            method: b.method,
+            range: b.range,
+            grid_best: b.grid_best,
+            bracket: b.bracket,
+            fixed_counts: b.fixed_counts,
+            at_grid_edge: b.at_grid_edge,
+            value: b.best_value,
+            source: b.best_source,
+            evaluations: b.evaluations,
+            termination: b.termination.clone(),
+            layout: LayoutReport::from(&b.best),
+            note: b.note.clone(),
+        }),
+        layouts_s: phase("layouts"),
+        refinement_s: phase("refinement"),
+        elapsed_s: t0.elapsed().as_secs_f64(),
+    };
+    let p = dir.join(LAYOUTS);
+    write_atomic(&p, layouts_csv(&r).as_bytes()).map_err(io_fail(&p))?;
+    let p = dir.join(CANDIDATES);
+    write_atomic(&p, candidates_csv(&r.candidates).as_bytes()).map_err(io_fail(&p))?;
+    let p = dir.join(SPANS);
+    let json = serde_json::to_string_pretty(&report).expect("report serialises");
+    write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))?;
+    Ok((report, dir))
+}
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".into(), |x| format!("{x:.digits$}"))
+}
+
+/// Human-readable answer.
+pub fn spans_table(r: &SpansReport) -> String {
+    let mut t = format!(
+        "study {}: {} layouts ({} distinct), {} samples each (seed {}), {} indicators\n",
+        r.study,
+        r.layouts.len(),
+        r.distinct_layouts,
+        r.samples,
+        r.seed,
+        r.indicators
+    );
+    let keys: Vec<String> = {
+        let mut k: Vec<String> = Vec::new();
+        for l in &r.layouts {
+            for p in l.parameters.keys() {
+                if !k.contains(p) {
+                    k.push(p.clone());
+                }
+            }
+        }
+        k
+    };
+    let mut head = format!(
+        "{:>6} {:>7} {:>8} {:>8}",
+        "span", "speed", "supports", "section"
+    );
+    let mut units = format!("{:>6} {:>7} {:>8} {:>8}", "[m]", "[km/h]", "[-]", "[m]");
+    for k in &keys {
+        let w = k.len().max(10);
+        let _ = write!(head, " {k:>w$}");
+        let _ = write!(units, " {:>w$}", "");
+    }
+    let _ = write!(
+        head,
+        " {:>8} {:>8} {:>8} {:>8} {:>8}  {}",
+        "nom.std", "nom.max", "nom.min", "σ*", "T", "active limit"
+    );
+    let _ = write!(
+        units,
+        " {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "[N]", "[N]", "[N]", "[mm]", "[±mm]"
+    );
+    let _ = writeln!(t, "{head}");
+    let _ = writeln!(t, "{units}");
+    let line = |l: &LayoutReport| {
+        let mut s = format!(
+            "{:>6.2} {:>7.1} {:>8} {:>8.1}",
+            l.span_m, l.speed_kmh, l.n_supports, l.section_m
+        );
+        for k in &keys {
+            let w = k.len().max(10);
+            let _ = write!(
+                s,
+                " {:>w$}",
+                l.parameters.get(k).map_or("–".into(), |v| format!("{v}"))
+            );
+        }
+        let _ = write!(
+            s,
+            " {:>8.3} {:>8.2} {:>8.2} {:>8} {:>8}  {}",
+            l.nominal.std,
+            l.nominal.max,
+            l.nominal.min,
+            cell(l.sigma_star_mm, 3),
+            cell(l.tolerance_mm, 2),
+            match (&l.active_limit, &l.no_answer) {
+                (Some(a), _) => a.clone(),
+                (None, Some(w)) => format!("none: {w}"),
+                _ => String::new(),
+            }
+        );
+        s
+    };
+    for l in &r.layouts {
+        let _ = writeln!(t, "{}", line(l));
+    }
+    if let Some(b) = &r.best {
+        let _ = writeln!(
+            t,
+            "optimum of {} over {} in [{}, {}] ({}): best grid point {} = {}, bracket [{}, {}]{}",
+            b.objective.as_str(),
+            b.parameter,
+            b.range[0],
+            b.range[1],
+            match b.method {
+                OptMethod::Brent => "argmin Brent",
+                OptMethod::GoldenSection => "argmin golden-section search",
+            },
+            b.parameter,
+            r.layouts[b.grid_best].span_m_or(&b.parameter),
+            b.bracket[0],
+            b.bracket[1],
+            b.fixed_counts.map_or(String::new(), |(n, w)| format!(
+                ", {n} regular spans and a {w}-span window held fixed"
+            ))
+        );
+        let _ = writeln!(t, "{}", line(&b.layout));
+        let _ = writeln!(
+            t,
+            "best {} = {} ({}, {} refinement evaluations{}); every candidate is in candidates.csv",
+            b.parameter,
+            b.value,
+            match b.source {
+                Source::Grid => "the grid point itself",
+                Source::Refinement => "found by the refinement",
+            },
+            b.evaluations,
+            b.termination
+                .as_deref()
+                .map_or(String::new(), |s| format!(", argmin: {s}"))
+        );
+        if b.at_grid_edge {
+            let at_range_end = [b.range[0], b.range[1]].contains(&r.layouts[b.grid_best].span_m_or(&b.parameter));
+            let _ = writeln!(
+                t,
+                "warning: the best grid point lies at an end of the {}: the objective still improves towards it, so the optimum may lie beyond; widen the {}",
+                if at_range_end { "range" } else { "grid" },
+                if at_range_end { "range and the grid" } else { "grid" }
+            );
+        }
+        let _ = writeln!(t, "note: {}", b.note);
+    }
+    let per = r.layouts_s / r.distinct_layouts.max(1) as f64;
+    let _ = writeln!(
+        t,
+        "time: layouts {:.1} s ({:.1} s per layout, in parallel), refinement {:.1} s, total {:.1} s",
+        r.layouts_s, per, r.refinement_s, r.elapsed_s
+    );
+    t
+}
+
+impl LayoutReport {
+    fn span_m_or(&self, p: &str) -> f64 {
+        match p {
+            "span_m" => self.span_m,
+            "speed_kmh" => self.speed_kmh,
+            k => self.parameters.get(k).copied().unwrap_or(f64::NAN),
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! One layout end to end: the model, the nominal indicators, the affine surrogate and the exact
+//! σ* with its active limit (the machinery of `ocrtol tolerance`, without its confirmation Monte
+//! Carlo and fits, which do not change σ*).
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::settings::Objective;
+use crate::sim::{SimError, Simulator};
+use crate::study::Study;
+use crate::surrogate::AffineSurrogate;
+use crate::tolerance::{Criteria, Silent, exact_sigma_star};
+
+/// Judged nominal window indicators [N] (raw or filtered, as `[limits]` judges them).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Nominal {
+    /// Window max [N].
+    pub max: f64,
+    /// Window min [N].
+    pub min: f64,
+    /// Window mean [N].
+    pub mean: f64,
+    /// Window std [N].
+    pub std: f64,
+}
+
+/// What one layout gives.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// Nominal indicators.
+    pub nominal: Nominal,
+    /// Whether the nominal section loses contact in the window.
+    pub nominal_contact_loss: bool,
+    /// Largest admissible σ [mm], None when no σ is admissible.
+    pub sigma_star_mm: Option<f64>,
+    /// The tolerance to specify ±k·σ* [mm].
+    pub tolerance_mm: Option<f64>,
+    /// Study key of the binding limit.
+    pub active_limit: Option<String>,
+    /// Why no σ is admissible (the exit-3 message of `ocrtol tolerance`).
+    pub no_answer: Option<String>,
+    /// Samples whose thresholds needed direct simulation.
+    pub direct_samples: usize,
+    /// Wall time of model, surrogate and σ* [s] (not reproducible; left out of comparisons).
+    pub elapsed_s: f64,
+}
+
+impl Outcome {
+    /// The value the refinement minimises: −σ* [mm] (0 without an admissible σ) or the nominal
+    /// std [N].
+    pub fn cost(&self, o: Objective) -> f64 {
+        match o {
+            Objective::SigmaStar => -self.sigma_star_mm.unwrap_or(0.0),
+            Objective::NominalStd => self.nominal.std,
+        }
+    }
+}
+
+/// Evaluates the validated study of one layout (`errors.samples` samples, its seed).
+pub fn evaluate(study: &Study) -> Result<Outcome, SimError> {
+    let t0 = Instant::now();
+    let sim = Simulator::new(&study.model())?;
+    let criteria = Criteria::new(&study.limits);
+    let ind = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
+    let (mean, std, max, min) = criteria.judged(&ind);
+    let sur = AffineSurrogate::build(&sim);
+    let r = exact_sigma_star(&sur, &criteria, &study.errors, &ind, &Silent);
+    let (sigma_star_mm, tolerance_mm, active_limit, no_answer, direct_samples) = match r {
+        Ok((star, thr)) => (
+            Some(star.sigma_star * 1e3),
+            Some(criteria.k_tolerance * star.sigma_star * 1e3),
+            Some(star.criteria[star.active].criterion.key().to_string()),
+            None,
+            thr.direct_samples,
+        ),
+        Err(e) => (None, None, None, Some(e.to_string()), 0),
+    };
+    Ok(Outcome {
+        nominal: Nominal {
+            max,
+            min,
+            mean,
+            std,
+        },
+        nominal_contact_loss: ind.contact_loss,
+        sigma_star_mm,
+        tolerance_mm,
+        active_limit,
+        no_answer,
+        direct_samples,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+    })
+}

@@ -89,8 +89,9 @@ pub fn minimise(
     };
     let termination = match method {
         OptMethod::Brent => {
-            // Brent's accuracy is 3 (eps |x| + t): eps at its floor, t a third of the tolerance
-            let solver = BrentOpt::new(lo, hi).set_tolerance(f64::EPSILON.sqrt(), tol / 3.0);
+            // Brent's accuracy is 3 (eps |x| + t): eps at its floor, t a quarter of the
+            // tolerance, so 3 (eps |x| + t) < tol while eps |x| < tol / 12
+            let solver = BrentOpt::new(lo, hi).set_tolerance(f64::EPSILON.sqrt(), tol / 4.0);
             let res = Executor::new(problem, solver)
                 .configure(|s| s.max_iters(max_evaluations.saturating_sub(1) as u64))
                 .run()
@@ -99,7 +100,9 @@ pub fn minimise(
         }
         OptMethod::GoldenSection => {
             let solver = GoldenSectionSearch::new(lo, hi)
-                .and_then(|s| s.with_tolerance(tol / (hi - lo)))
+                // argmin stops when the bracket is narrower than tolerance · (|x1| + |x2|), the
+                // two inner points: with tol / (2 max |x|) that width is at most tol
+                .and_then(|s| s.with_tolerance(tol / (2.0 * lo.abs().max(hi.abs()))))
                 .map_err(|e| e.to_string())?;
             let res = Executor::new(problem, solver)
                 .configure(|s| {

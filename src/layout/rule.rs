@@ -242,7 +242,12 @@ pub fn layout_study(
     if !case.set.is_empty() {
         let mut doc = toml::Value::try_from(&study).expect("a study serialises");
         for (k, v) in &case.set {
-            set_path(&mut doc, k, *v, &format!("{}.\"{k}\"", case.origin))?;
+            let key = if case.is_grid() {
+                format!("spans.parameters.\"{k}\"")
+            } else {
+                format!("{}.\"{k}\"", case.origin)
+            };
+            set_path(&mut doc, k, *v, &key)?;
         }
         study = doc.try_into().map_err(|e: toml::de::Error| {
             invalid(&case.origin, "", &format!("gives no valid study: {e}"))

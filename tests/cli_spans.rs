@@ -1,0 +1,203 @@
+//! Source: issue 8, "Command" and "Verification" (bad input; a 1- and a 2-thread run give
+//! identical spans.json apart from timings).
+//! Setup: the `ocrtol spans` binary on small study files: one bad `[spans]` key each; a study
+//! whose std limit lies below every nominal std (no admissible σ anywhere); a 2-span grid plus a
+//! speed case with a 2-evaluation Brent refinement, 150 samples per layout (few samples keep it
+//! short; the thread count does not enter the numbers whatever the count).
+//! Goal: bad input → exit code 2 naming the key and value, no output folder; a layout without an
+//! admissible σ is a row with its reason and exit code 0; `--json` prints one object with the
+//! documented keys; spans.json with `--threads 1` and `--threads 2` is identical once the
+//! wall-time fields (`elapsed_s`, `layouts_s`, `refinement_s`) are removed, and layouts.csv and
+//! candidates.csv are identical byte for byte.
+
+mod common;
+use common::{run, tmpdir};
+
+fn study_with(tag: &str, body: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let d = tmpdir(tag);
+    let study = d.join("study.toml");
+    std::fs::write(&study, format!("name = \"t\"\n{body}\n")).unwrap();
+    (d, study)
+}
+
+fn bad(tag: &str, body: &str, must: &[&str]) {
+    let (d, study) = study_with(tag, body);
+    let out = d.join("out");
+    let (code, stdout, stderr) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{tag}: exit code {code}, stderr {stderr}");
+    assert!(stdout.is_empty(), "{tag}: {stdout}");
+    for m in must {
+        assert!(stderr.contains(m), "{tag}: {m:?} not in {stderr:?}");
+    }
+    assert!(!out.exists(), "{tag}: output folder left behind");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn bad_spans_input_is_named() {
+    bad(
+        "inverted",
+        "[spans]\nspan_m = { from = 10.0, to = 6.0, step = 0.5 }",
+        &["spans.span_m.to", "6", "inverted"],
+    );
+    bad(
+        "step0",
+        "[spans]\nspan_m = { from = 6.0, to = 10.0, step = 0.0 }",
+        &["spans.span_m.step", "0", "> 0"],
+    );
+    bad(
+        "stepneg",
+        "[spans]\nspan_m = { from = 6.0, to = 10.0, step = -1.0 }",
+        &["spans.span_m.step", "-1"],
+    );
+    bad("empty", "[spans]\nspan_m = []", &["spans.span_m", "[]"]);
+    bad(
+        "speed0",
+        "[spans]\nspeed_kmh = [130.0, 0.0]",
+        &["spans.speed_kmh[1]", "0"],
+    );
+    bad(
+        "speedneg",
+        "[spans]\ncases = [{ speed_kmh = -90.0 }]",
+        &["spans.cases[0].speed_kmh", "-90"],
+    );
+    bad(
+        "toolong",
+        "[spans]\nspan_m = [8.0, 800.0]",
+        &["spans.span_m", "800", "cannot fill the section"],
+    );
+    bad(
+        "tooshort",
+        "[spans]\nspan_m = 4.5",
+        &["spans.span_m", "4.5", "longest end span"],
+    );
+    bad(
+        "optrange",
+        "[spans]\nspan_m = [7.0, 8.0]\noptimise = { range = [9.0, 7.0] }",
+        &["spans.optimise.range", "[9, 7]", "inverted"],
+    );
+    bad(
+        "optone",
+        "[spans]\nspan_m = 8.0\noptimise = { parameter = \"span_m\" }",
+        &["spans.optimise.parameter", "span_m", "two values"],
+    );
+    bad(
+        "rulekey",
+        "[spans]\nparameters = { \"window.spans\" = [3.0] }",
+        &["window.spans", "layout rule"],
+    );
+    bad(
+        "unknownkey",
+        "[spans]\nparameters = { \"damping.beta\" = [1e-4] }",
+        &["damping.beta", "not a numeric key"],
+    );
+    bad("nospans", "[run]\nspeed_kmh = 100.0", &["spans", "missing"]);
+}
+
+#[test]
+fn a_layout_without_admissible_sigma_is_a_row() {
+    // every nominal window std is above 1 N: no σ ≥ 0 is admissible (exit 3 for `tolerance`)
+    let (d, study) = study_with("noanswer", "[limits]\nstd_max_n = 1.0\n[spans]\nspan_m = 8.0");
+    let out = d.join("out");
+    let (code, stdout, stderr) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "50",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("none: no admissible σ"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
+    let l = &v["layouts"][0];
+    assert!(l["sigma_star_mm"].is_null());
+    assert!(l["no_answer"].as_str().unwrap().contains("limits.std_max_n"), "{l}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+fn strip_times(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for k in ["elapsed_s", "layouts_s", "refinement_s"] {
+                m.remove(k);
+            }
+            m.values_mut().for_each(strip_times);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(strip_times),
+        _ => {}
+    }
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_files() {
+    let (d, study) = study_with(
+        "threads",
+        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [7.5, 8.0]\ncases = [{ speed_kmh = 110.0 }]\n\
+         optimise = { parameter = \"span_m\", max_evaluations = 2 }",
+    );
+    let mut files = Vec::new();
+    for t in ["1", "2"] {
+        let out = d.join(format!("out{t}"));
+        let (code, stdout, stderr) = run(&[
+            "spans",
+            study.to_str().unwrap(),
+            "--samples",
+            "150",
+            "--threads",
+            t,
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        let v: serde_json::Value = serde_json::from_str(stdout.trim()).expect("one JSON object");
+        for k in ["format_version", "units", "layouts", "best", "samples", "seed"] {
+            assert!(v.get(k).is_some(), "missing {k}");
+        }
+        let layouts = v["layouts"].as_array().unwrap();
+        assert_eq!(layouts.len(), 3);
+        for l in layouts {
+            for k in [
+                "span_m",
+                "speed_kmh",
+                "n_supports",
+                "section_m",
+                "sigma_star_mm",
+                "tolerance_mm",
+                "active_limit",
+            ] {
+                assert!(l.get(k).is_some(), "layout without {k}");
+            }
+            for k in ["max", "min", "mean", "std"] {
+                assert!(l["nominal"][k].is_f64(), "nominal without {k}");
+            }
+        }
+        let best = &v["best"];
+        assert_eq!(best["evaluations"], 2);
+        let b = best["value"].as_f64().unwrap();
+        assert!((7.5..=8.0).contains(&b), "best span {b}");
+        let mut json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap())
+                .unwrap();
+        strip_times(&mut json);
+        let read = |n: &str| std::fs::read_to_string(out.join(n)).unwrap();
+        // 2 grid points + 2 refinement evaluations, header
+        assert_eq!(read("candidates.csv").lines().count(), 5);
+        assert!(read("layouts.csv").starts_with("layout,span_m,speed_kmh,n_supports"));
+        assert!(out.join("study.resolved.toml").exists());
+        files.push((json, read("layouts.csv"), read("candidates.csv")));
+    }
+    assert_eq!(files[0].0, files[1].0, "spans.json differs between 1 and 2 threads");
+    assert_eq!(files[0].1, files[1].1, "layouts.csv differs");
+    assert_eq!(files[0].2, files[1].2, "candidates.csv differs");
+    std::fs::remove_dir_all(&d).unwrap();
+}

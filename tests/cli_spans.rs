@@ -104,7 +104,10 @@ fn bad_spans_input_is_named() {
 #[test]
 fn a_layout_without_admissible_sigma_is_a_row() {
     // every nominal window std is above 1 N: no σ ≥ 0 is admissible (exit 3 for `tolerance`)
-    let (d, study) = study_with("noanswer", "[limits]\nstd_max_n = 1.0\n[spans]\nspan_m = 8.0");
+    let (d, study) = study_with(
+        "noanswer",
+        "[limits]\nstd_max_n = 1.0\n[spans]\nspan_m = 8.0",
+    );
     let out = d.join("out");
     let (code, stdout, stderr) = run(&[
         "spans",
@@ -120,7 +123,13 @@ fn a_layout_without_admissible_sigma_is_a_row() {
         serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
     let l = &v["layouts"][0];
     assert!(l["sigma_star_mm"].is_null());
-    assert!(l["no_answer"].as_str().unwrap().contains("limits.std_max_n"), "{l}");
+    assert!(
+        l["no_answer"]
+            .as_str()
+            .unwrap()
+            .contains("limits.std_max_n"),
+        "{l}"
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -160,7 +169,14 @@ fn one_and_two_threads_give_the_same_files() {
         ]);
         assert_eq!(code, 0, "{stderr}");
         let v: serde_json::Value = serde_json::from_str(stdout.trim()).expect("one JSON object");
-        for k in ["format_version", "units", "layouts", "best", "samples", "seed"] {
+        for k in [
+            "format_version",
+            "units",
+            "layouts",
+            "best",
+            "samples",
+            "seed",
+        ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }
         let layouts = v["layouts"].as_array().unwrap();
@@ -196,7 +212,10 @@ fn one_and_two_threads_give_the_same_files() {
         assert!(out.join("study.resolved.toml").exists());
         files.push((json, read("layouts.csv"), read("candidates.csv")));
     }
-    assert_eq!(files[0].0, files[1].0, "spans.json differs between 1 and 2 threads");
+    assert_eq!(
+        files[0].0, files[1].0,
+        "spans.json differs between 1 and 2 threads"
+    );
     assert_eq!(files[0].1, files[1].1, "layouts.csv differs");
     assert_eq!(files[0].2, files[1].2, "candidates.csv differs");
     std::fs::remove_dir_all(&d).unwrap();

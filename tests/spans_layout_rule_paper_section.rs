@@ -129,7 +129,10 @@ fn generated_layouts_equal_their_hand_written_spans() {
         for (k, &f) in sec.flange_x.iter().enumerate() {
             assert_eq!(f, sec.support_x[3 + k] + 2.0, "{l} m: flange {k}");
         }
-        assert_eq!(a.x_start, sec.support_x[3], "{l} m: start at the first regular support");
+        assert_eq!(
+            a.x_start, sec.support_x[3],
+            "{l} m: start at the first regular support"
+        );
         // and the nominal run is the same run
         let fa = a.simulate_offsets(&vec![0.0; a.supports()]).force;
         let fb = b.simulate_offsets(&vec![0.0; b.supports()]).force;

@@ -34,8 +34,11 @@ fn known_minimum_inside_the_bracket() {
         for &(x, _) in &m.evaluations {
             assert!((6.5..=9.0).contains(&x), "{method:?}: evaluated {x}");
         }
-        assert!(m.termination.contains("converged") || m.termination.contains("tolerance"),
-            "{method:?}: {}", m.termination);
+        assert!(
+            m.termination.contains("converged") || m.termination.contains("tolerance"),
+            "{method:?}: {}",
+            m.termination
+        );
     }
 }
 
@@ -44,7 +47,11 @@ fn budget_and_range_are_respected() {
     for method in [OptMethod::Brent, OptMethod::GoldenSection] {
         // the optimum of −x on [6, 7] is the end 7: never evaluated beyond it
         let m = minimise(&|x: f64| -x, 6.0, 7.0, method, 1e-4, 12).unwrap();
-        assert!(m.evaluations.len() <= 12, "{method:?}: {}", m.evaluations.len());
+        assert!(
+            m.evaluations.len() <= 12,
+            "{method:?}: {}",
+            m.evaluations.len()
+        );
         for &(x, _) in &m.evaluations {
             assert!((6.0..=7.0).contains(&x), "{method:?}: evaluated {x}");
         }
@@ -56,7 +63,14 @@ fn budget_and_range_are_respected() {
 #[test]
 fn bracket_around_the_best_grid_point() {
     // (x, cost) on a grid: the best inside is 7.5
-    let grid = [(6.0, 5.0), (6.5, 4.0), (7.0, 2.0), (7.5, 1.0), (8.0, 3.0), (8.5, 0.5)];
+    let grid = [
+        (6.0, 5.0),
+        (6.5, 4.0),
+        (7.0, 2.0),
+        (7.5, 1.0),
+        (8.0, 3.0),
+        (8.5, 0.5),
+    ];
     assert_eq!(bracket(&grid, (6.0, 8.2)), Some((3, 7.0, 8.0)));
     // the range cuts the bracket
     assert_eq!(bracket(&grid, (7.2, 7.8)), Some((3, 7.2, 7.8)));
@@ -67,5 +81,9 @@ fn bracket_around_the_best_grid_point() {
     // then the minimiser on a test objective with its minimum in that bracket
     let (_, lo, hi) = bracket(&grid, (6.0, 8.2)).unwrap();
     let m = minimise(&f, lo, hi, OptMethod::Brent, 0.005, 20).unwrap();
-    assert!((m.x - 7.3).abs() < 0.005 && m.x >= lo && m.x <= hi, "x = {}", m.x);
+    assert!(
+        (m.x - 7.3).abs() < 0.005 && m.x >= lo && m.x <= hi,
+        "x = {}",
+        m.x
+    );
 }

@@ -375,12 +375,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     };
     let r = layout::run(&study, &timed)?;
     let times = timed.times.into_inner().expect("times");
-    let phase = |n: &str| {
-        times
-            .iter()
-            .filter(|t| t.0 == n)
-            .fold(0.0, |a, t| a + t.2)
-    };
+    let phase = |n: &str| times.iter().filter(|t| t.0 == n).fold(0.0, |a, t| a + t.2);
     let spans = study.spans.clone().unwrap_or_default();
     let report = SpansReport {
         format_version: 1,
@@ -466,8 +461,8 @@ pub fn spans_table(r: &SpansReport) -> String {
     }
     let _ = write!(
         head,
-        " {:>8} {:>8} {:>8} {:>8} {:>8}  {}",
-        "nom.std", "nom.max", "nom.min", "σ*", "T", "active limit"
+        " {:>8} {:>8} {:>8} {:>8} {:>8}  active limit",
+        "nom.std", "nom.max", "nom.min", "σ*", "T"
     );
     let _ = write!(
         units,
@@ -544,12 +539,17 @@ pub fn spans_table(r: &SpansReport) -> String {
                 .map_or(String::new(), |s| format!(", argmin: {s}"))
         );
         if b.at_grid_edge {
-            let at_range_end = [b.range[0], b.range[1]].contains(&r.layouts[b.grid_best].span_m_or(&b.parameter));
+            let at_range_end =
+                [b.range[0], b.range[1]].contains(&r.layouts[b.grid_best].span_m_or(&b.parameter));
             let _ = writeln!(
                 t,
                 "warning: the best grid point lies at an end of the {}: the objective still improves towards it, so the optimum may lie beyond; widen the {}",
                 if at_range_end { "range" } else { "grid" },
-                if at_range_end { "range and the grid" } else { "grid" }
+                if at_range_end {
+                    "range and the grid"
+                } else {
+                    "grid"
+                }
             );
         }
         let _ = writeln!(t, "note: {}", b.note);

@@ -261,7 +261,13 @@ fn refine(
         .min_by(|&a, &b| {
             cost(&layouts[a])
                 .total_cmp(&cost(&layouts[b]))
-                .then(layouts[a].case.get(p).unwrap_or(0.0).total_cmp(&layouts[b].case.get(p).unwrap_or(0.0)))
+                .then(
+                    layouts[a]
+                        .case
+                        .get(p)
+                        .unwrap_or(0.0)
+                        .total_cmp(&layouts[b].case.get(p).unwrap_or(0.0)),
+                )
                 .then(a.cmp(&b))
         })
         .expect("plan checked the range holds a grid value");
@@ -322,7 +328,9 @@ fn refine(
                         outcome,
                     })
                 });
-            let c = r.as_ref().map_or(f64::INFINITY, |r| r.outcome.cost(o.objective));
+            let c = r
+                .as_ref()
+                .map_or(f64::INFINITY, |r| r.outcome.cost(o.objective));
             rows.lock().expect("rows").push(r);
             progress.inc(1);
             c

@@ -20,12 +20,14 @@ pub fn bracket(points: &[(f64, f64)], range: (f64, f64)) -> Option<(usize, f64, 
     order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
     let inside = |i: usize| points[i].0 >= range.0 && points[i].0 <= range.1;
     // the smallest cost; of equal costs the smallest x, so ties do not depend on the order given
-    let pos = (0..order.len()).filter(|&k| inside(order[k])).min_by(|&a, &b| {
-        points[order[a]]
-            .1
-            .total_cmp(&points[order[b]].1)
-            .then(points[order[a]].0.total_cmp(&points[order[b]].0))
-    })?;
+    let pos = (0..order.len())
+        .filter(|&k| inside(order[k]))
+        .min_by(|&a, &b| {
+            points[order[a]]
+                .1
+                .total_cmp(&points[order[b]].1)
+                .then(points[order[a]].0.total_cmp(&points[order[b]].0))
+        })?;
     let best = order[pos];
     let x = points[best].0;
     let lo = if pos > 0 { points[order[pos - 1]].0 } else { x };
@@ -78,7 +80,7 @@ pub fn minimise(
     tol: f64,
     max_evaluations: usize,
 ) -> Result<Minimum, String> {
-    if !(lo < hi) {
+    if lo >= hi || lo.is_nan() || hi.is_nan() {
         return Err(format!("empty bracket [{lo}, {hi}]"));
     }
     let log = Mutex::new(Vec::new());
@@ -96,7 +98,9 @@ pub fn minimise(
                 .configure(|s| s.max_iters(max_evaluations.saturating_sub(1) as u64))
                 .run()
                 .map_err(|e| e.to_string())?;
-            res.state().get_termination_reason().map(|r| r.text().to_string())
+            res.state()
+                .get_termination_reason()
+                .map(|r| r.text().to_string())
         }
         OptMethod::GoldenSection => {
             let solver = GoldenSectionSearch::new(lo, hi)
@@ -111,7 +115,9 @@ pub fn minimise(
                 })
                 .run()
                 .map_err(|e| e.to_string())?;
-            res.state().get_termination_reason().map(|r| r.text().to_string())
+            res.state()
+                .get_termination_reason()
+                .map(|r| r.text().to_string())
         }
     };
     let evaluations = log.into_inner().expect("log");

@@ -105,7 +105,8 @@ pub struct Layout {
 pub fn cases(base: &Study, spans: &SpansSettings) -> Result<Vec<Case>, ModelError> {
     spans.validate()?;
     let mut out = Vec::new();
-    let grid_given = spans.span_m.is_some() || spans.speed_kmh.is_some() || !spans.parameters.is_empty();
+    let grid_given =
+        spans.span_m.is_some() || spans.speed_kmh.is_some() || !spans.parameters.is_empty();
     if grid_given || spans.cases.is_empty() {
         let ls = match &spans.span_m {
             Some(v) => v.expand("spans.span_m")?,
@@ -368,8 +369,14 @@ mod tests {
         };
         let c = cases(&Study::default(), &s).unwrap();
         assert_eq!(c.len(), 3 * 2 * 2 + 1);
-        assert_eq!((c[0].span_m, c[0].speed_kmh, c[0].set[0].1), (6.0, 100.0, 1e-4));
-        assert_eq!((c[1].span_m, c[1].speed_kmh, c[1].set[0].1), (6.0, 100.0, 2e-4));
+        assert_eq!(
+            (c[0].span_m, c[0].speed_kmh, c[0].set[0].1),
+            (6.0, 100.0, 1e-4)
+        );
+        assert_eq!(
+            (c[1].span_m, c[1].speed_kmh, c[1].set[0].1),
+            (6.0, 100.0, 2e-4)
+        );
         assert_eq!((c[2].span_m, c[2].speed_kmh), (6.0, 130.0));
         assert_eq!((c[12].span_m, c[12].speed_kmh), (8.0, 90.0));
         let (st, lay) = layout_study(&Study::default(), &s, &c[1]).unwrap();

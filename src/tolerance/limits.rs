@@ -212,4 +212,3 @@ mod tests {
         assert_eq!(criteria.margin(Criterion::Loss, &cases[0]), -40.0);
     }
 }
-

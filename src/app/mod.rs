@@ -4,6 +4,7 @@
 pub mod montecarlo;
 pub mod report;
 mod section_files;
+pub mod spans;
 pub mod tolerance;
 
 use std::path::{Path, PathBuf};

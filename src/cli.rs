@@ -79,7 +79,7 @@ pub enum Command {
         #[arg(long)]
         samples: Option<usize>,
         /// Comma-separated σ values [mm] (default: the study's `errors.sigma_mm`).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
         sigma_mm: Option<Vec<f64>>,
         /// Surrogate (default) or direct simulation of every sample.
         #[arg(long, value_enum, default_value_t = Method::Surrogate)]
@@ -126,4 +126,11 @@ pub enum Command {
         #[arg(long)]
         no_report: bool,
     },
+}
+
+/// A number with spaces around it allowed (`--sigma-mm "1, 3.5"`).
+fn number(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("{s:?} is not a number"))
 }

@@ -131,5 +131,22 @@ fn offsets_with_nan_or_text() {
 fn offsets_on_end_support() {
     let mut lines = vec!["0"; 50];
     lines[49] = "2.0";
-    bad_offsets("end", &lines.join("\n"), &["support 50", "2 mm"]);
+    bad_offsets("end", &lines.join("\n"), &["support 49", "2 mm"]);
+}
+
+#[test]
+fn offsets_beyond_a_metre() {
+    let mut lines = vec!["0"; 50];
+    lines[7] = "1e300";
+    bad_offsets("huge", &lines.join("\n"), &["support 7", "1000 mm"]);
+}
+
+#[test]
+fn other_study_format() {
+    bad_study("format", "format = 2\n", &["format", "2", "format = 1"]);
+    bad_study(
+        "trunc",
+        "[errors]\ntruncation_sigmas = 0.1\n",
+        &["errors.truncation_sigmas", "0.1"],
+    );
 }

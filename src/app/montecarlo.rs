@@ -32,6 +32,8 @@ pub struct McOptions {
 /// summary.json (and the `--json` output).
 #[derive(Debug, Clone, Serialize)]
 pub struct McSummary {
+    /// Version of this file's layout.
+    pub format_version: u32,
     /// Study name.
     pub study: String,
     /// ocrtol version that produced it.
@@ -153,6 +155,7 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     let total = (n * study.errors.sigma_mm.len()) as u64;
     let bar = progress_bar(total, "samples", o.progress);
     let mut summary = McSummary {
+        format_version: 1,
         study: study.name.clone(),
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         seed: study.errors.seed,

@@ -284,6 +284,7 @@ impl Simulator {
     }
 
     /// Checks a vector of support offsets [m]: one per support, finite, zero at both ends.
+    /// Checks support offsets [m]: one per support, finite, |δ| ≤ 1 m, end supports 0.
     pub fn check_offsets(&self, offsets: &[f64]) -> Result<(), SimError> {
         let n = self.supports();
         if offsets.len() != n {
@@ -296,16 +297,24 @@ impl Simulator {
         for (i, &d) in offsets.iter().enumerate() {
             if !d.is_finite() {
                 return Err(SimError::Invalid {
-                    key: format!("offset of support {}", i + 1),
+                    key: format!("offset of support {i} (counted from 0)"),
                     value: d.to_string(),
                     why: "must be a finite number".into(),
+                });
+            }
+            if d.abs() > MAX_OFFSET_M {
+                return Err(SimError::Invalid {
+                    key: format!("offset of support {i} (counted from 0)"),
+                    value: format!("{} mm", d * 1e3),
+                    why: "must be within ±1000 mm (a support height error, not a survey datum)"
+                        .into(),
                 });
             }
         }
         for i in [0, n - 1] {
             if offsets[i] != 0.0 {
                 return Err(SimError::Invalid {
-                    key: format!("offset of support {} (end support)", i + 1),
+                    key: format!("offset of support {i} (end support, counted from 0)"),
                     value: format!("{} mm", offsets[i] * 1e3),
                     why: "the end supports are fixed: must be 0".into(),
                 });
@@ -354,3 +363,6 @@ impl Simulator {
             .collect()
     }
 }
+
+/// The largest support offset a section accepts [m] (1000 mm, as the largest σ).
+pub const MAX_OFFSET_M: f64 = 1.0;

@@ -28,8 +28,8 @@ pub struct ErrorSettings {
     pub seed: u64,
     /// Distribution of z. Default `normal`.
     pub distribution: Distribution,
-    /// Truncation bound T of `truncated-normal` and half-width of `uniform`, in units of σ, > 0.
-    /// Default 3.
+    /// Truncation bound T of `truncated-normal` and half-width of `uniform`, in units of σ, in
+    /// [0.5, 10]. Default 3.
     pub truncation_sigmas: f64,
 }
 
@@ -64,7 +64,16 @@ impl ErrorSettings {
         if self.samples == 0 {
             return Err(invalid("errors.samples", 0, "must be ≥ 1"));
         }
-        check_positive("errors.truncation_sigmas", self.truncation_sigmas)
+        let t = self.truncation_sigmas;
+        if !(t.is_finite() && (0.5..=10.0).contains(&t)) {
+            return Err(invalid(
+                "errors.truncation_sigmas",
+                t,
+                "must be in [0.5, 10] (below 0.5 the rejection sampler of truncated-normal slows \
+                 down sharply)",
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -14,10 +14,16 @@ use crate::model::{
 };
 use crate::sim::{ModelSettings, RunSettings, WindowSettings};
 
+/// The study-file format this version reads.
+pub const STUDY_FORMAT: u32 = 1;
+
 /// A whole study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Study {
+    /// Version of the study-file format: 1 (optional; another number is refused).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub format: Option<u32>,
     /// Name of the study; results go to `reports/<name>/` by default. Letters, digits, `-`, `_`.
     pub name: String,
     /// Free text.
@@ -50,6 +56,7 @@ pub struct Study {
 impl Default for Study {
     fn default() -> Self {
         Self {
+            format: None,
             name: "study".into(),
             description: String::new(),
             section: Default::default(),
@@ -91,6 +98,19 @@ impl Study {
 
     /// Checks the ranges of every key that does not need the built model.
     pub fn validate(&self) -> Result<(), StudyError> {
+        if let Some(f) = self.format
+            && f != STUDY_FORMAT
+        {
+            return Err(ModelError::Invalid {
+                key: "format".into(),
+                value: f.to_string(),
+                why: format!(
+                    "this ocrtol reads study format {STUDY_FORMAT}; write format = {STUDY_FORMAT} \
+                     or leave the key out"
+                ),
+            }
+            .into());
+        }
         if self.name.is_empty()
             || !self
                 .name

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use evaluate::{Nominal, Outcome, evaluate};
-pub use optimise::{Minimum, bracket, minimise};
+pub use optimise::{Minimum, bracket, minimise, minimise_from};
 pub use rule::{Case, Layout, cases, layout_study};
 pub use settings::{Objective, OptMethod, OptimiseSettings, RangeSpec, SpansSettings, Values};
 
@@ -316,13 +316,29 @@ fn refine(
     let mut best = (layouts[grid_best].clone(), Source::Grid, bx);
     let (evaluations, termination) = if lo < hi {
         progress.start("refinement", o.max_evaluations);
+        // an evaluation whose study equals a grid point's (the best grid point itself, with its
+        // own counts) reuses that grid point's outcome
+        let mut known: HashMap<String, Outcome> = HashMap::new();
+        for r in layouts.iter().filter(|r| same_line(&r.case, &best_case, p)) {
+            let mut c = r.case.clone();
+            c.fixed_counts = fixed_counts;
+            if let Ok((s, _)) = layout_study(base, spans, &c) {
+                known
+                    .entry(s.to_toml())
+                    .or_insert_with(|| r.outcome.clone());
+            }
+        }
         let rows: std::sync::Mutex<Vec<Result<Row, SimError>>> = std::sync::Mutex::new(Vec::new());
         let f = |x: f64| -> f64 {
             let case = template.with(p, x);
             let r = layout_study(base, spans, &case)
                 .map_err(SimError::from)
                 .and_then(|(s, layout)| {
-                    evaluate(&s).map(|outcome| Row {
+                    let outcome = match known.get(&s.to_toml()) {
+                        Some(o) => o.clone(),
+                        None => evaluate(&s)?,
+                    };
+                    Ok(Row {
                         case,
                         layout,
                         outcome,
@@ -335,7 +351,7 @@ fn refine(
             progress.inc(1);
             c
         };
-        let m = minimise(&f, lo, hi, o.method, o.tolerance, o.max_evaluations)
+        let m = minimise_from(&f, lo, hi, bx, o.method, o.tolerance, o.max_evaluations)
             .map_err(|e| invalid("spans.optimise", "", &format!("argmin failed: {e}")))?;
         progress.finish();
         let rows = rows.into_inner().expect("rows");

@@ -80,6 +80,21 @@ pub fn minimise(
     tol: f64,
     max_evaluations: usize,
 ) -> Result<Minimum, String> {
+    minimise_from(f, lo, hi, 0.5 * (lo + hi), method, tol, max_evaluations)
+}
+
+/// [`minimise`] with the golden-section search started at `start` (clamped to [lo, hi]; one of
+/// its first two points): the best grid point, whose cost is known. Brent's method always starts
+/// at its golden point lo + 0.382 (hi − lo).
+pub fn minimise_from(
+    f: &(dyn Fn(f64) -> f64 + Sync),
+    lo: f64,
+    hi: f64,
+    start: f64,
+    method: OptMethod,
+    tol: f64,
+    max_evaluations: usize,
+) -> Result<Minimum, String> {
     if lo >= hi || lo.is_nan() || hi.is_nan() {
         return Err(format!("empty bracket [{lo}, {hi}]"));
     }
@@ -110,7 +125,7 @@ pub fn minimise(
                 .map_err(|e| e.to_string())?;
             let res = Executor::new(problem, solver)
                 .configure(|s| {
-                    s.param(0.5 * (lo + hi))
+                    s.param(start.clamp(lo, hi))
                         .max_iters(max_evaluations.saturating_sub(2) as u64)
                 })
                 .run()

@@ -33,7 +33,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let s = app::load_study(&study)?;
             let offsets = offsets_mm
                 .as_deref()
-                .map(app::read_offsets_mm)
+                .map(|p| app::read_offsets_mm(p).map(|o| (o, p.display().to_string())))
                 .transpose()?;
             let r = app::simulate(&s, offsets, out.as_deref())?;
             if json {

@@ -111,12 +111,34 @@ fn report_figures_numbers_and_bad_folders() {
             assert!(t.contains(m), "{file}: {m:?} not among its texts: {t}");
         }
         if file.starts_with("histogram") {
-            // the nominal line: a dashed series in the nominal red, in every panel (4 σ)
-            let red = doc
+            // the nominal line: dashed red segments in every one of the 4 panels (σ = 0, 1,
+            // 3.5, 10 mm), which split the plot below the title and legend strips (70 px)
+            let height: f64 = doc
+                .root_element()
+                .attribute("height")
+                .unwrap()
+                .parse()
+                .unwrap();
+            let band = (height - 70.0) / 4.0;
+            let mut seen = [false; 4];
+            for n in doc
                 .descendants()
                 .filter(|n| n.attribute("stroke") == Some("#D62728"))
-                .count();
-            assert!(red >= 4, "{file}: {red} red strokes");
+            {
+                let y: f64 = n
+                    .attribute("points")
+                    .and_then(|p| p.split_whitespace().next())
+                    .and_then(|p| p.split(',').nth(1))
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(0.0);
+                if y > 70.0 {
+                    seen[(((y - 70.0) / band) as usize).min(3)] = true;
+                }
+            }
+            assert!(
+                seen.iter().all(|&b| b),
+                "{file}: nominal line in panels {seen:?}"
+            );
             assert!(t.contains("nominal "), "{file}: no nominal in the legend");
         }
     }
@@ -226,5 +248,60 @@ fn report_figures_numbers_and_bad_folders() {
         e.contains("summary.json") && e.contains("tolerance.json"),
         "{e}"
     );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Source: issue 9, "Verification" (spans results).
+/// Setup: `ocrtol spans` on a two-layout study (7.5 and 8 m spans at 130 km/h, 400 samples, no
+/// optimisation) writes spans.json and calls the report.
+/// Goal: the span table's numbers equal spans.json's at the printed precision, and the span
+/// figure parses with its title and axis labels.
+#[test]
+fn span_report_numbers_and_figure() {
+    let d = tmpdir("report-spans");
+    let study = d.join("spans.toml");
+    std::fs::write(
+        &study,
+        "name = \"two-spans\"\n[errors]\nsamples = 400\n[limits]\nstd_max_ratio = 0.3\n\
+         [spans]\nspan_m = [7.5, 8.0]\nspeed_kmh = 130.0\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    let (c, _, e) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
+    let mut checked = 0;
+    for piece in html.split("data-src=\"spans.json\" data-key=\"").skip(1) {
+        let key = &piece[..piece.find('"').unwrap()];
+        let printed = &piece[piece.find('>').unwrap() + 1..piece.find('<').unwrap()];
+        let want = json.pointer(key).and_then(|v| v.as_f64()).unwrap();
+        let dec = printed.split_once('.').map_or(0, |(_, f)| f.len());
+        let got: f64 = printed.parse().unwrap();
+        assert!(
+            (got - want).abs() <= 0.5 * 10f64.powi(-(dec as i32)) * (1.0 + 1e-9),
+            "{key}: page {printed}, spans.json {want}"
+        );
+        checked += 1;
+    }
+    // 2 layouts × (span, speed, supports, section, std, max, σ*, T)
+    assert!(checked >= 16, "{checked}");
+    let svg = std::fs::read_to_string(out.join("spans_length.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let t = texts(&doc);
+    for m in [
+        "against span length",
+        "regular span length L [m]",
+        "σ* [mm]",
+        "nominal std [N]",
+    ] {
+        assert!(t.contains(m), "{m:?} not in {t}");
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }

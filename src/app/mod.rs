@@ -122,12 +122,15 @@ pub struct SimulateReport {
 /// Runs one simulation and optionally writes its outputs to `out`.
 pub fn simulate(
     study: &Study,
-    offsets: Option<Vec<f64>>,
+    offsets: Option<(Vec<f64>, String)>,
     out: Option<&Path>,
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
-    let offsets = offsets.unwrap_or_else(|| vec![0.0; sim.supports()]);
+    let (offsets, source) = match offsets {
+        Some((o, file)) => (o, Some(file)),
+        None => (vec![0.0; sim.supports()], None),
+    };
     sim.check_offsets(&offsets)?;
     if let Some(dir) = out {
         ensure_writable_dir(dir)
@@ -154,6 +157,7 @@ pub fn simulate(
             study,
             &sim,
             &offsets,
+            source.as_deref(),
             &trace.force,
             &filtered,
             &trace.head,
@@ -174,6 +178,7 @@ fn write_simulation(
     study: &Study,
     sim: &Simulator,
     offsets: &[f64],
+    source: Option<&str>,
     force: &[f64],
     filtered: &[f64],
     head: &[f64],
@@ -196,10 +201,14 @@ fn write_simulation(
     write_atomic(&p, csv.as_bytes()).map_err(io_fail(&p))?;
     let x: Vec<f64> = (0..force.len()).map(|n| sim.position(n)).collect();
     let largest = offsets.iter().fold(0.0f64, |m, v| m.max(v.abs())) * 1e3;
-    let which = if largest == 0.0 {
-        "nominal section".to_string()
-    } else {
-        format!("given offsets (largest |δ| {largest:.1} mm)")
+    let which = match source {
+        None => "nominal section".to_string(),
+        Some(f) => {
+            let name = Path::new(f)
+                .file_name()
+                .map_or(f.to_string(), |n| n.to_string_lossy().into_owned());
+            format!("offsets of {name} (largest |δ| {largest:.1} mm)")
+        }
     };
     let svg = figures::nominal_force(
         &x,
@@ -233,7 +242,7 @@ fn write_simulation(
         rail_mm: w0_mm,
         supports_mm: sec.support_height.iter().map(|h| h * 1e3).collect(),
     }];
-    if largest > 0.0 {
+    if source.is_some() {
         shapes.push(figures::Profile {
             label: "with the offsets".into(),
             colour: 3,
@@ -305,6 +314,20 @@ pub(crate) fn write_resolved_study(
         env!("CARGO_PKG_VERSION")
     );
     write_atomic(&p, (header + &study.to_toml()).as_bytes()).map_err(io_fail(&p))
+}
+
+/// A fingerprint of the physics of a study (every table a simulation depends on, defaults and
+/// derived start written out; not the name, the errors or the limits): FNV-1a (64 bit) of its
+/// TOML, as 16 hex digits. Result files carry it so a report can refuse to mix runs of
+/// different sections, pantographs or speeds.
+pub(crate) fn model_hash(study: &Study) -> String {
+    let text = toml::to_string(&study.model()).expect("model settings serialise");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 /// Removes `names` from `dir` where present (results of an earlier run).

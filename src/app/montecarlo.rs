@@ -34,6 +34,8 @@ pub struct McOptions {
 pub struct McSummary {
     /// Version of this file's layout.
     pub format_version: u32,
+    /// Fingerprint of the study's physics (see README, "Reading the report").
+    pub model_hash: String,
     /// Study name.
     pub study: String,
     /// ocrtol version that produced it.
@@ -156,6 +158,7 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     let bar = progress_bar(total, "samples", o.progress);
     let mut summary = McSummary {
         format_version: 1,
+        model_hash: super::model_hash(&study),
         study: study.name.clone(),
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         seed: study.errors.seed,

@@ -9,7 +9,7 @@ use std::path::Path;
 use super::{AppError, io_fail};
 use crate::report::figures::{self, Profile};
 use crate::report::files::write_atomic;
-use crate::report::html::{Figure, Page, esc, num_cell, today};
+use crate::report::html::{Figure, Page, esc, exact_cell, num_cell, today};
 use crate::report::inputs::{InputError, Json, Results, Table};
 
 /// What `report` wrote.
@@ -73,7 +73,7 @@ fn mc_section(j: &Json) -> Result<String, InputError> {
         let _ = writeln!(
             h,
             "<tr>{}{}{}{}{}{}{}{}{}<td class=\"num\">[{}, {}]</td>{}</tr>",
-            num_cell(src, &format!("/{}", k("sigma_mm")), n("sigma_mm")?, Some(1)),
+            exact_cell(src, &format!("/{}", k("sigma_mm")), n("sigma_mm")?),
             num_cell(src, &format!("/{}", k("samples")), n("samples")?, Some(0)),
             num_cell(
                 src,
@@ -214,6 +214,14 @@ fn tol_figures(
     let confidence = j.num("confidence").map_err(bad)?;
     let sigma = curves.numbers(&["sigma_mm"]).map_err(bad)?;
     let criteria = j.arr("criteria").map_err(bad)?;
+    // the exactly resolved range ends at the direct-resolution cap (null: nothing cut)
+    let resolved_to = j.get("direct_cap_mm").ok().and_then(|v| v.as_f64());
+    let beyond_text = resolved_to.map_or(String::new(), |c| {
+        format!(
+            " Beyond {c:.2} mm (grey) some samples' thresholds were not resolved, so the curves \
+             there are lower bounds."
+        )
+    });
     for c in criteria {
         let name = c
             .get("name")
@@ -241,6 +249,8 @@ fn tol_figures(
             &fit,
             limit,
             star,
+            c.get("sigma_star_mm").and_then(|v| v.as_f64()),
+            resolved_to,
             confidence,
             &format!("Exceedance of the limit \"{desc}\""),
         )
@@ -251,7 +261,8 @@ fn tol_figures(
             caption: format!(
                 "Fraction of sections failing \"{desc}\" over σ (blue) with its one-sided upper \
                  confidence bound (shaded up to it); σ is admissible for this limit while the bound \
-                 stays below the dashed red line; the vertical line is σ* = {star:.3} mm of all limits."
+                 stays below the dashed red line; the solid vertical line is σ* = {star:.3} mm of \
+                 all limits, the dashed one this limit's own.{beyond_text}"
             ),
         });
     }
@@ -269,15 +280,26 @@ fn tol_figures(
                 t.numbers(&[&format!("{name}_mm")]).map_err(bad)?,
             ));
         }
-        let svg = figures::threshold_cdf(&per, star, x_max, "Per-sample thresholds: empirical CDF")
-            .map_err(fig_err("thresholds_cdf.svg"))?;
+        let svg = figures::threshold_cdf(
+            &per,
+            star,
+            x_max,
+            resolved_to,
+            "Per-sample thresholds: empirical CDF",
+        )
+        .map_err(fig_err("thresholds_cdf.svg"))?;
         out.push(Figure {
             file: "thresholds_cdf.svg".into(),
             svg,
-            caption: "Each sample fails a limit from its own threshold σᵢ on; the curve is the \
-                      fraction of samples with σᵢ ≤ σ, i.e. the exact failing fraction at every σ \
-                      at once."
-                .into(),
+            caption: format!(
+                "Each sample fails a limit from its own threshold σᵢ on; the curve is the \
+                 fraction of samples with σᵢ ≤ σ, the failing fraction at every σ at once.{}",
+                if beyond_text.is_empty() {
+                    " All thresholds are resolved over the whole axis.".to_string()
+                } else {
+                    beyond_text.clone()
+                }
+            ),
         });
     }
     let p50 = curves.numbers(&["std_p50_n"]).map_err(bad)?;
@@ -299,7 +321,8 @@ fn tol_figures(
         svg,
         caption: "Half the sections have a window std below the p50 curve and 95 % below the \
                   p95 curve; dashed grey: the clarabel fits (non-decreasing, through the nominal \
-                  std); dashed red: the std limit."
+                  std); dashed red: the std limit (for a ratio limit, its value at the nominal \
+                  mean force: each section is judged against its own mean)."
             .into(),
     });
     Ok(())
@@ -319,7 +342,7 @@ fn std_limit_n(j: &Json) -> Option<(f64, String)> {
         let r: f64 = desc.split("≤ ").nth(1)?.split(' ').next()?.parse().ok()?;
         Some((
             r * nominal_mean,
-            format!("limit {r} × nominal mean = {:.1} N", r * nominal_mean),
+            format!("≈ limit: {r} × nominal mean = {:.1} N", r * nominal_mean),
         ))
     } else {
         let v: f64 = desc.split("≤ ").nth(1)?.split(' ').next()?.parse().ok()?;
@@ -356,30 +379,47 @@ fn spans_section(j: &Json) -> Result<String, InputError> {
         let _ = writeln!(
             h,
             "<tr>{}{}{}{}{}{}{star}{t}<td>{active}</td></tr>",
-            num_cell(src, &k("span_m"), n("span_m")?, Some(2)),
-            num_cell(src, &k("speed_kmh"), n("speed_kmh")?, Some(1)),
+            exact_cell(src, &k("span_m"), n("span_m")?),
+            exact_cell(src, &k("speed_kmh"), n("speed_kmh")?),
             num_cell(src, &k("n_supports"), n("n_supports")?, Some(0)),
-            num_cell(src, &k("section_m"), n("section_m")?, Some(1)),
+            exact_cell(src, &k("section_m"), n("section_m")?),
             num_cell(src, &k("nominal/std"), n("nominal/std")?, Some(3)),
             num_cell(src, &k("nominal/max"), n("nominal/max")?, Some(2)),
         );
     }
     h.push_str("</table>\n");
+    let any_answer = j
+        .arr("layouts")?
+        .iter()
+        .any(|l| l.get("sigma_star_mm").and_then(|v| v.as_f64()).is_some());
     if let Ok(b) = j.get("best")
         && !b.is_null()
     {
-        let _ = writeln!(
-            h,
-            "<p>Optimum of {} over {}: {} = {} with σ* = {} mm. {}</p>",
-            esc(b.get("objective").and_then(|v| v.as_str()).unwrap_or("")),
-            esc(b.get("parameter").and_then(|v| v.as_str()).unwrap_or("")),
-            esc(b.get("parameter").and_then(|v| v.as_str()).unwrap_or("")),
-            span(src, "/best/value", j.num("best/value")?, 3),
-            j.num("best/layout/sigma_star_mm")
-                .map(|v| span(src, "/best/layout/sigma_star_mm", v, 3))
-                .unwrap_or_else(|_| "–".into()),
-            esc(b.get("note").and_then(|v| v.as_str()).unwrap_or(""))
-        );
+        if !any_answer {
+            h.push_str(
+                "<p>No layout has an admissible σ at this sample count (see the reasons in the \
+                 table), so there is no optimum.</p>\n",
+            );
+        } else {
+            let edge = if b.get("at_grid_edge").and_then(|v| v.as_bool()) == Some(true) {
+                " The best grid point lies at an end of the searched range: the objective still \
+                 improves towards it, so the optimum may lie beyond; widen the range."
+            } else {
+                ""
+            };
+            let _ = writeln!(
+                h,
+                "<p>Optimum of {} over {}: {} = {} with σ* = {} mm.{edge} {}</p>",
+                esc(b.get("objective").and_then(|v| v.as_str()).unwrap_or("")),
+                esc(b.get("parameter").and_then(|v| v.as_str()).unwrap_or("")),
+                esc(b.get("parameter").and_then(|v| v.as_str()).unwrap_or("")),
+                span(src, "/best/value", j.num("best/value")?, 3),
+                j.num("best/layout/sigma_star_mm")
+                    .map(|v| span(src, "/best/layout/sigma_star_mm", v, 3))
+                    .unwrap_or_else(|_| "–".into()),
+                esc(b.get("note").and_then(|v| v.as_str()).unwrap_or(""))
+            );
+        }
     }
     Ok(h)
 }
@@ -387,6 +427,10 @@ fn spans_section(j: &Json) -> Result<String, InputError> {
 /// σ* and nominal std against span length (at the most common speed) and against speed (at
 /// the most common span length).
 fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
+    let bad_file = |f: &str, e: String| InputError {
+        path: f.into(),
+        why: format!("figure could not be drawn: {e}"),
+    };
     let layouts = j.arr("layouts")?;
     let get = |l: &serde_json::Value, k: &str| l.pointer(k).and_then(|v| v.as_f64());
     let rows: Vec<(f64, f64, Option<f64>, f64)> = layouts
@@ -429,12 +473,14 @@ fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
             let b = best
                 .filter(|b| b.1 == speed && param.contains("span"))
                 .map(|b| (b.0, b.2));
-            if let Ok(svg) = figures::span_study(
-                "regular span length L [m]",
-                &pts,
-                b,
-                &format!("σ* and nominal window std against span length at {speed} km/h"),
-            ) {
+            {
+                let svg = figures::span_study(
+                    "regular span length L [m]",
+                    &pts,
+                    b,
+                    &format!("σ* and nominal window std against span length at {speed} km/h"),
+                )
+                .map_err(|e| bad_file("spans_length.svg", e))?;
                 out.push(Figure {
                     file: "spans_length.svg".into(),
                     svg,
@@ -459,12 +505,14 @@ fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
             let b = best
                 .filter(|b| b.0 == span_m && param.contains("speed"))
                 .map(|b| (b.1, b.2));
-            if let Ok(svg) = figures::span_study(
-                "speed [km/h]",
-                &pts,
-                b,
-                &format!("σ* and nominal window std against speed with {span_m} m spans"),
-            ) {
+            {
+                let svg = figures::span_study(
+                    "speed [km/h]",
+                    &pts,
+                    b,
+                    &format!("σ* and nominal window std against speed with {span_m} m spans"),
+                )
+                .map_err(|e| bad_file("spans_speed.svg", e))?;
                 out.push(Figure {
                     file: "spans_speed.svg".into(),
                     svg,
@@ -577,7 +625,7 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
                 .map_err(bad)?;
             shapes.push(Profile {
                 label: format!("σ = {s} mm"),
-                colour: i,
+                colour: crate::report::style::sigma_colour_index(i, s),
                 rail_mm: prof.numbers(&[col]).map_err(bad)?,
                 supports_mm: h0.iter().zip(&off).map(|(a, b)| a + b).collect(),
             });

@@ -107,6 +107,8 @@ pub struct ConfirmedCriterion {
 pub struct ToleranceReport {
     /// Version of this file's layout.
     pub format_version: u32,
+    /// Fingerprint of the study's physics (see README, "Reading the report").
+    pub model_hash: String,
     /// Study name.
     pub study: String,
     /// ocrtol version that produced it.
@@ -473,6 +475,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let k = criteria.k_tolerance;
     let mut report = ToleranceReport {
         format_version: 1,
+        model_hash: super::model_hash(&study),
         study: study.name.clone(),
         tool_version: env!("CARGO_PKG_VERSION").into(),
         method: o.method,

@@ -5,8 +5,8 @@
 use plotters::prelude::*;
 
 use super::style::{
-    Key, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err, legend_strip, range,
-    sigma_colour,
+    BEYOND_FILL, Key, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err, legend_strip,
+    range, sigma_colour, sigma_colour_index,
 };
 
 /// Plot-area width in pixels used for decimation (the canvas less the axis label area).
@@ -201,7 +201,12 @@ pub fn histograms(
         let keys: Vec<(String, Key)> = cases
             .iter()
             .enumerate()
-            .map(|(i, (s, _))| (format!("σ = {s} mm"), Key::Box(sigma_colour(i))))
+            .map(|(i, (s, _))| {
+                (
+                    format!("σ = {s} mm"),
+                    Key::Box(sigma_colour(sigma_colour_index(i, *s))),
+                )
+            })
             .chain(std::iter::once((
                 format!("nominal {nominal:.2} {unit}"),
                 Key::Dashed(NOMINAL_RED),
@@ -232,7 +237,16 @@ pub fn histograms(
             } else {
                 String::new()
             };
-            let mut chart = axes(a, None, (xlo, xhi), (0.0, top), &x_desc, "fraction [-]")?;
+            let label = format!("σ = {s} mm, {} samples", v.len());
+            let mut chart = axes(
+                a,
+                Some(&label),
+                (xlo, xhi),
+                (0.0, top),
+                &x_desc,
+                "fraction [-]",
+            )?;
+            let colour = sigma_colour(sigma_colour_index(i, *s));
             chart
                 .draw_series(
                     counts
@@ -243,7 +257,7 @@ pub fn histograms(
                             let x0 = xlo + b as f64 * width;
                             Rectangle::new(
                                 [(x0, 0.0), (x0 + width, c as f64 / n)],
-                                sigma_colour(i).mix(0.75).filled(),
+                                colour.mix(0.75).filled(),
                             )
                         }),
                 )
@@ -255,13 +269,6 @@ pub fn histograms(
                     4,
                     NOMINAL_RED.stroke_width(2),
                 ))
-                .map_err(err)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    format!("σ = {s} mm, {} samples", v.len()),
-                    (xlo + 0.78 * (xhi - xlo), top * 0.92),
-                    ("sans-serif", 16).into_font(),
-                )))
                 .map_err(err)?;
         }
         root.present().map_err(err)?;
@@ -279,6 +286,8 @@ pub fn exceedance(
     fit: &[f64],
     limit: f64,
     sigma_star_mm: f64,
+    own_star_mm: Option<f64>,
+    resolved_to_mm: Option<f64>,
     confidence: f64,
     title: &str,
 ) -> Result<String, String> {
@@ -289,6 +298,7 @@ pub fn exceedance(
         let (title_area, rest) = root.split_vertically(36);
         title_area.titled(title, ("sans-serif", 22)).map_err(err)?;
         let band = RGBColor(190, 210, 240);
+        let own = own_star_mm.filter(|o| (o - sigma_star_mm).abs() > 1e-9 && o.is_finite());
         let mut keys = vec![
             ("estimate".to_string(), Key::Line(RGBColor(31, 119, 180), 2)),
             (
@@ -298,14 +308,21 @@ pub fn exceedance(
             (format!("limit {limit}"), Key::Dashed(NOMINAL_RED)),
             (format!("σ* = {sigma_star_mm:.3} mm"), Key::Line(BLACK, 1)),
         ];
+        if let Some(o) = own {
+            keys.push((format!("this limit alone {o:.3} mm"), Key::Dashed(BLACK)));
+        }
         if fit.iter().any(|f| f.is_finite()) {
+            keys.push(("fit (probit)".into(), Key::Line(RGBColor(44, 160, 44), 2)));
+        }
+        let x1 = sigma_mm.iter().copied().fold(0.0, f64::max);
+        let beyond = resolved_to_mm.filter(|c| *c < x1);
+        if let Some(c) = beyond {
             keys.push((
-                "fit (probit, clarabel)".into(),
-                Key::Line(RGBColor(44, 160, 44), 2),
+                format!("lower bounds beyond {c:.2} mm"),
+                Key::Box(BEYOND_FILL),
             ));
         }
         let area = legend_strip(&rest, &keys)?;
-        let x1 = sigma_mm.iter().copied().fold(0.0, f64::max);
         let ytop = (2.0 * limit).max(
             upper
                 .iter()
@@ -322,17 +339,25 @@ pub fn exceedance(
             "standard deviation of the support height errors σ [mm]",
             "probability of exceeding [-]",
         )?;
-        let clip = |v: f64| v.min(ytop);
-        let pts_up: Vec<(f64, f64)> = sigma_mm
-            .iter()
-            .zip(upper)
-            .map(|(s, u)| (*s, clip(*u)))
-            .collect();
-        let pts_est: Vec<(f64, f64)> = sigma_mm
-            .iter()
-            .zip(estimate)
-            .map(|(s, e)| (*s, clip(*e)))
-            .collect();
+        if let Some(c) = beyond {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(c, 0.0), (x1, ytop)],
+                    BEYOND_FILL.filled(),
+                )))
+                .map_err(err)?;
+        }
+        // the curves end where they leave the plot (no clamping at its top)
+        let inside = |v: &[f64]| -> Vec<(f64, f64)> {
+            sigma_mm
+                .iter()
+                .zip(v)
+                .take_while(|(_, y)| **y <= ytop)
+                .map(|(s, y)| (*s, *y))
+                .collect()
+        };
+        let pts_up = inside(upper);
+        let pts_est: Vec<(f64, f64)> = inside(estimate).into_iter().take(pts_up.len()).collect();
         let mut poly = pts_up.clone();
         poly.extend(pts_est.iter().rev());
         chart
@@ -370,6 +395,16 @@ pub fn exceedance(
                 BLACK.stroke_width(1),
             ))
             .map_err(err)?;
+        if let Some(o) = own {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(o, 0.0), (o, ytop)],
+                    6,
+                    4,
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -380,6 +415,7 @@ pub fn threshold_cdf(
     criteria: &[(String, Vec<f64>)],
     sigma_star_mm: f64,
     x_max_mm: f64,
+    resolved_to_mm: Option<f64>,
     title: &str,
 ) -> Result<String, String> {
     let mut svg = String::new();
@@ -400,6 +436,13 @@ pub fn threshold_cdf(
             .map(|(i, (n, _))| (n.clone(), Key::Line(colours[i % 4], 2)))
             .collect();
         keys.push((format!("σ* = {sigma_star_mm:.3} mm"), Key::Line(BLACK, 1)));
+        let beyond = resolved_to_mm.filter(|c| *c < x_max_mm);
+        if let Some(c) = beyond {
+            keys.push((
+                format!("lower bounds beyond {c:.2} mm"),
+                Key::Box(BEYOND_FILL),
+            ));
+        }
         let area = legend_strip(&rest, &keys)?;
         let mut ytop: f64 = 0.0;
         let curves: Vec<Vec<(f64, f64)>> = criteria
@@ -427,6 +470,14 @@ pub fn threshold_cdf(
             "σ [mm]",
             "fraction of samples whose threshold ≤ σ [-]",
         )?;
+        if let Some(c) = beyond {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(c, 0.0), (x_max_mm, ytop)],
+                    BEYOND_FILL.filled(),
+                )))
+                .map_err(err)?;
+        }
         for (i, c) in curves.into_iter().enumerate() {
             chart
                 .draw_series(LineSeries::new(c, colours[i % 4].stroke_width(2)))
@@ -606,6 +657,15 @@ pub fn span_study(
             .collect();
         let (ylo, yhi) = range(stars.iter().map(|p| p.1).chain(best.iter().map(|b| b.1)));
         let mut chart = axes(&top, None, (x0, x1), (ylo, yhi), "", "σ* [mm]")?;
+        if stars.is_empty() {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    "no layout has an admissible σ at this sample count",
+                    (x0 + 0.3 * (x1 - x0), 0.5 * (ylo + yhi)),
+                    ("sans-serif", 18).into_font(),
+                )))
+                .map_err(err)?;
+        }
         chart
             .draw_series(LineSeries::new(stars.clone(), blue.stroke_width(2)))
             .map_err(err)?;

@@ -29,6 +29,16 @@ pub fn num_cell(src: &str, key: &str, v: f64, decimals: Option<usize>) -> String
     )
 }
 
+/// A table cell holding the number at `key` of `src` at full precision (the shortest decimal
+/// that reads back to the same value), for inputs such as σ, span and speed.
+pub fn exact_cell(src: &str, key: &str, v: f64) -> String {
+    format!(
+        "<td class=\"num\" data-src=\"{}\" data-key=\"{}\">{v}</td>",
+        esc(src),
+        esc(key)
+    )
+}
+
 /// One figure with its caption.
 pub struct Figure {
     /// File name of the SVG in the folder.
@@ -58,7 +68,7 @@ body { font-family: sans-serif; max-width: 1040px; margin: 1.5em auto; padding: 
 h1 { font-size: 1.6em; margin-bottom: 0.2em; }
 h2 { font-size: 1.25em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
 .prov { color: #555; font-size: 0.9em; }
-table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.9em; }
+table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.9em; break-inside: avoid; page-break-inside: avoid; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; }
 th { background: #f2f2f2; text-align: left; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }

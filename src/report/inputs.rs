@@ -218,7 +218,30 @@ impl Results {
         )?;
         let tol = json(dir, "tolerance.json")?
             .map(|j| -> Result<_, InputError> {
-                Ok((j, table(dir, "thresholds.csv")?, table(dir, "curves.csv")?))
+                let (thr, curves) = (table(dir, "thresholds.csv")?, table(dir, "curves.csv")?);
+                if j.str("method")? == "exact" {
+                    for (t, name) in [(&thr, "thresholds.csv"), (&curves, "curves.csv")] {
+                        if t.is_none() {
+                            return Err(bad(
+                                &dir.join(name),
+                                "missing (the exact method of tolerance.json writes it)",
+                            ));
+                        }
+                    }
+                    let n = j.num("samples")? as usize;
+                    if let Some(t) = &thr
+                        && t.rows.len() != n
+                    {
+                        return Err(bad(
+                            &dir.join("thresholds.csv"),
+                            format!(
+                                "{} rows, tolerance.json has {n} samples (file cut short?)",
+                                t.rows.len()
+                            ),
+                        ));
+                    }
+                }
+                Ok((j, thr, curves))
             })
             .transpose()?;
         let spans = json(dir, "spans.json")?;
@@ -235,13 +258,56 @@ impl Results {
                  spans.json (spans) is there",
             ));
         }
-        if let Some((j, _)) = &mc
-            && j.get("complete")?.as_bool() != Some(true)
+        if let Some((j, samples)) = &mc {
+            if j.get("complete")?.as_bool() != Some(true) {
+                return Err(bad(
+                    &dir.join("summary.json"),
+                    "the run did not finish (complete = false)",
+                ));
+            }
+            let want: f64 = j
+                .arr("cases")?
+                .iter()
+                .map(|c| c.get("samples").and_then(|v| v.as_f64()).unwrap_or(0.0))
+                .sum();
+            if samples.rows.len() as f64 != want {
+                return Err(bad(
+                    &dir.join("samples.csv"),
+                    format!(
+                        "{} rows, summary.json's cases hold {want} samples (file cut short?)",
+                        samples.rows.len()
+                    ),
+                ));
+            }
+        }
+        // one section: every result file of the folder from the same physics
+        let hashes: Vec<(&str, String)> = [
+            ("summary.json", mc.as_ref().map(|m| &m.0)),
+            ("tolerance.json", tol.as_ref().map(|t| &t.0)),
+        ]
+        .into_iter()
+        .filter_map(|(n, j)| Some((n, j?.str("model_hash").ok()?.to_string())))
+        .collect();
+        if let [(a, ha), (b, hb)] = hashes.as_slice()
+            && ha != hb
         {
             return Err(bad(
-                &dir.join("summary.json"),
-                "the run did not finish (complete = false)",
+                dir,
+                format!(
+                    "{a} and {b} come from studies with different physics (model_hash {ha} vs \
+                     {hb}): rerun one of them, or give them different --out folders"
+                ),
             ));
+        }
+        let nominal_force = table(dir, "nominal_force.csv")?;
+        if let Some(nf) = &nominal_force {
+            let w = nf.numbers(&["in_window"])?;
+            if !w.iter().any(|&v| v > 0.5) || w.last().is_some_and(|&v| v > 0.5) {
+                return Err(bad(
+                    &dir.join("nominal_force.csv"),
+                    "does not run past the window's end (file cut short?)",
+                ));
+            }
         }
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -249,7 +315,7 @@ impl Results {
             mc,
             tol,
             spans,
-            nominal_force: table(dir, "nominal_force.csv")?,
+            nominal_force,
             sensitivity: table(dir, "sensitivity.csv")?,
             profiles: pair(
                 dir,

@@ -31,10 +31,23 @@ const SIGMA_COLOURS: [RGBColor; 8] = [
     RGBColor(188, 189, 34),
 ];
 
-/// Colour of the i-th σ of the study.
+/// Colour of the i-th σ of the study (index into the palette; 0 is the nominal's black).
 pub(crate) fn sigma_colour(i: usize) -> RGBColor {
     SIGMA_COLOURS[i % SIGMA_COLOURS.len()]
 }
+
+/// Colour index of the σ `s` at position `i` of the study's σ list: black only for σ = 0 (the
+/// nominal section), the palette from blue on for every other σ, in list order.
+pub fn sigma_colour_index(i: usize, s: f64) -> usize {
+    if s == 0.0 {
+        0
+    } else {
+        1 + i % (SIGMA_COLOURS.len() - 1)
+    }
+}
+
+/// Grey of the range beyond what the samples resolve exactly.
+pub(crate) const BEYOND_FILL: RGBColor = RGBColor(235, 235, 235);
 
 /// Red of nominal values and limits.
 pub(crate) const NOMINAL_RED: RGBColor = RGBColor(214, 39, 40);

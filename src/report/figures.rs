@@ -301,18 +301,15 @@ pub fn exceedance(
         let own = own_star_mm.filter(|o| (o - sigma_star_mm).abs() > 1e-9 && o.is_finite());
         let mut keys = vec![
             ("estimate".to_string(), Key::Line(RGBColor(31, 119, 180), 2)),
-            (
-                format!("{:.0} % upper bound", confidence * 100.0),
-                Key::Box(band),
-            ),
+            (format!("{:.0} % bound", confidence * 100.0), Key::Box(band)),
             (format!("limit {limit}"), Key::Dashed(NOMINAL_RED)),
             (format!("σ* = {sigma_star_mm:.3} mm"), Key::Line(BLACK, 1)),
         ];
         if let Some(o) = own {
-            keys.push((format!("this limit alone {o:.3} mm"), Key::Dashed(BLACK)));
+            keys.push((format!("own σ* {o:.3} mm"), Key::Dashed(BLACK)));
         }
         if fit.iter().any(|f| f.is_finite()) {
-            keys.push(("fit (probit)".into(), Key::Line(RGBColor(44, 160, 44), 2)));
+            keys.push(("fit".into(), Key::Line(RGBColor(44, 160, 44), 2)));
         }
         let x1 = sigma_mm.iter().copied().fold(0.0, f64::max);
         let beyond = resolved_to_mm.filter(|c| *c < x1);

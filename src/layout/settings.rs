@@ -70,7 +70,18 @@ impl Values {
                         &format!("gives {n} values, more than {MAX_RANGE_VALUES}"),
                     ));
                 }
-                (0..n).map(|i| r.from + r.step * i as f64).collect()
+                // from + i·step, the last one snapped to `to` where it lands within a
+                // millionth of a step of it (so 1e-4 + 2·1e-4 is 3e-4, not 3.0000000000000003e-4)
+                (0..n)
+                    .map(|i| {
+                        let x = r.from + r.step * i as f64;
+                        if (x - r.to).abs() <= 1e-6 * r.step {
+                            r.to
+                        } else {
+                            x
+                        }
+                    })
+                    .collect()
             }
         };
         for (i, x) in v.iter().enumerate() {
@@ -328,6 +339,19 @@ mod tests {
         assert_eq!(v.len(), 9);
         assert_eq!(v[0], 6.0);
         assert_eq!(v[8], 10.0);
+    }
+
+    /// Regression (review of issue 8): 1e-4 + 2·1e-4 overshot to 3.0000000000000003e-4, so the
+    /// last grid point fell outside an optimisation range ending at 3e-4.
+    #[test]
+    fn regression_range_end_lands_on_to() {
+        let r = Values::Range(RangeSpec {
+            from: 1e-4,
+            to: 3e-4,
+            step: 1e-4,
+        });
+        let v = r.expand("k").unwrap();
+        assert_eq!(v, vec![1e-4, 2e-4, 3e-4]);
     }
 
     #[test]

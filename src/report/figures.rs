@@ -476,8 +476,13 @@ pub fn threshold_cdf(
                 .map_err(err)?;
         }
         for (i, c) in curves.into_iter().enumerate() {
+            // a staircase of one step per sample: min/max-decimated per pixel column
+            let (xs, ys): (Vec<f64>, Vec<f64>) = c.into_iter().unzip();
             chart
-                .draw_series(LineSeries::new(c, colours[i % 4].stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    decimate(&xs, &ys, 0.0, x_max_mm, PLOT_PX),
+                    colours[i % 4].stroke_width(2),
+                ))
                 .map_err(err)?;
         }
         chart

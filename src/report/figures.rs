@@ -164,7 +164,7 @@ pub fn profiles(
             let c = sigma_colour(p.colour);
             chart
                 .draw_series(LineSeries::new(
-                    node_x.iter().copied().zip(p.rail_mm.iter().copied()),
+                    decimate(node_x, &p.rail_mm, x0, x1, PLOT_PX),
                     c.stroke_width(2),
                 ))
                 .map_err(err)?;

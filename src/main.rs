@@ -73,12 +73,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 print!("{}", tolerance_table(&r));
                 println!("wrote {}", dir.display());
             }
-            if !no_report {
-                let rep = app::report::report(&dir)?;
-                if !json {
-                    println!("report: {}", rep.page.display());
-                }
-            }
+            report_unless(no_report, json, &dir)?;
             Ok(())
         }
         Command::Spans {
@@ -103,12 +98,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 print!("{}", spans_table(&r));
                 println!("wrote {}", dir.display());
             }
-            if !no_report {
-                let rep = app::report::report(&dir)?;
-                if !json {
-                    println!("report: {}", rep.page.display());
-                }
-            }
+            report_unless(no_report, json, &dir)?;
             Ok(())
         }
         Command::Montecarlo {
@@ -143,12 +133,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 print!("{}", summary_table(&summary));
                 println!("wrote {}", dir.display());
             }
-            if !no_report {
-                let rep = app::report::report(&dir)?;
-                if !json {
-                    println!("report: {}", rep.page.display());
-                }
-            }
+            report_unless(no_report, json, &dir)?;
             Ok(())
         }
         Command::Report { dir, open } => {
@@ -173,6 +158,17 @@ fn run(cli: Cli) -> Result<(), AppError> {
             Ok(())
         }
     }
+}
+
+/// The report at the end of a command that writes results, unless `--no-report`.
+fn report_unless(no_report: bool, json: bool, dir: &std::path::Path) -> Result<(), app::AppError> {
+    if !no_report {
+        let rep = app::report::report(dir)?;
+        if !json {
+            println!("report: {}", rep.page.display());
+        }
+    }
+    Ok(())
 }
 
 fn main() -> std::process::ExitCode {

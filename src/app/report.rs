@@ -433,12 +433,12 @@ fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
     };
     let layouts = j.arr("layouts")?;
     let get = |l: &serde_json::Value, k: &str| l.pointer(k).and_then(|v| v.as_f64());
-    let rows: Vec<(f64, f64, Option<f64>, f64)> = layouts
+    // (span [m], speed [km/h]), σ* [mm], nominal std [N]
+    let rows: Vec<([f64; 2], Option<f64>, f64)> = layouts
         .iter()
         .filter_map(|l| {
             Some((
-                get(l, "/span_m")?,
-                get(l, "/speed_kmh")?,
+                [get(l, "/span_m")?, get(l, "/speed_kmh")?],
                 get(l, "/sigma_star_mm"),
                 get(l, "/nominal/std")?,
             ))
@@ -446,8 +446,7 @@ fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
         .collect();
     let best = j.get("best").ok().filter(|b| !b.is_null()).and_then(|b| {
         Some((
-            get(b, "/layout/span_m")?,
-            get(b, "/layout/speed_kmh")?,
+            [get(b, "/layout/span_m")?, get(b, "/layout/speed_kmh")?],
             get(b, "/layout/sigma_star_mm")?,
         ))
     });
@@ -462,67 +461,53 @@ fn spans_figures(j: &Json, out: &mut Vec<Figure>) -> Result<(), InputError> {
         }
         best.map(|b| b.0)
     };
-    if let Some(speed) = mode(rows.iter().map(|r| r.1).collect()) {
+    // one figure per varied quantity (0: span, 1: speed), the other held at its most common value
+    let lines = [
+        (
+            0usize,
+            "span",
+            "spans_length.svg",
+            "regular span length L [m]",
+            "σ* and nominal window std against span length at {} km/h",
+            "Top: the largest admissible σ of the support errors for each regular span length \
+             (higher is more tolerant), with the argmin optimum in red; bottom: the nominal \
+             section's window std.",
+        ),
+        (
+            1,
+            "speed",
+            "spans_speed.svg",
+            "speed [km/h]",
+            "σ* and nominal window std against speed with {} m spans",
+            "Top: the largest admissible σ at each speed; bottom: the nominal window std: how \
+             much installation tolerance a slower or faster service gives or costs.",
+        ),
+    ];
+    for (vary, keyword, file, x_desc, title, caption) in lines {
+        let fixed = 1 - vary;
+        let Some(at) = mode(rows.iter().map(|r| r.0[fixed]).collect()) else {
+            continue;
+        };
         let mut pts: Vec<(f64, Option<f64>, f64)> = rows
             .iter()
-            .filter(|r| r.1 == speed)
-            .map(|r| (r.0, r.2, r.3))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if pts.len() > 1 {
-            let b = best
-                .filter(|b| b.1 == speed && param.contains("span"))
-                .map(|b| (b.0, b.2));
-            {
-                let svg = figures::span_study(
-                    "regular span length L [m]",
-                    &pts,
-                    b,
-                    &format!("σ* and nominal window std against span length at {speed} km/h"),
-                )
-                .map_err(|e| bad_file("spans_length.svg", e))?;
-                out.push(Figure {
-                    file: "spans_length.svg".into(),
-                    svg,
-                    caption:
-                        "Top: the largest admissible σ of the support errors for each regular \
-                              span length (higher is more tolerant), with the argmin optimum in \
-                              red; bottom: the nominal section's window std."
-                            .into(),
-                });
-            }
-        }
-    }
-    if let Some(span_m) = mode(rows.iter().map(|r| r.0).collect()) {
-        let mut pts: Vec<(f64, Option<f64>, f64)> = rows
-            .iter()
-            .filter(|r| r.0 == span_m)
-            .map(|r| (r.1, r.2, r.3))
+            .filter(|r| r.0[fixed] == at)
+            .map(|r| (r.0[vary], r.1, r.2))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         pts.dedup_by(|a, b| a.0 == b.0);
-        if pts.len() > 1 {
-            let b = best
-                .filter(|b| b.0 == span_m && param.contains("speed"))
-                .map(|b| (b.1, b.2));
-            {
-                let svg = figures::span_study(
-                    "speed [km/h]",
-                    &pts,
-                    b,
-                    &format!("σ* and nominal window std against speed with {span_m} m spans"),
-                )
-                .map_err(|e| bad_file("spans_speed.svg", e))?;
-                out.push(Figure {
-                    file: "spans_speed.svg".into(),
-                    svg,
-                    caption: "Top: the largest admissible σ at each speed; bottom: the nominal \
-                              window std: how much installation tolerance a slower or faster \
-                              service gives or costs."
-                        .into(),
-                });
-            }
+        if pts.len() < 2 {
+            continue;
         }
+        let b = best
+            .filter(|b| b.0[fixed] == at && param.contains(keyword))
+            .map(|b| (b.0[vary], b.1));
+        let svg = figures::span_study(x_desc, &pts, b, &title.replace("{}", &at.to_string()))
+            .map_err(|e| bad_file(file, e))?;
+        out.push(Figure {
+            file: file.into(),
+            svg,
+            caption: caption.into(),
+        });
     }
     Ok(())
 }

@@ -6,7 +6,7 @@ use plotters::prelude::*;
 
 use super::style::{
     BEYOND_FILL, Key, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err, legend_strip,
-    range, sigma_colour, sigma_colour_index,
+    range, shade_x, sigma_colour, sigma_colour_index, vline,
 };
 
 /// Plot-area width in pixels used for decimation (the canvas less the axis label area).
@@ -61,12 +61,7 @@ pub fn nominal_force(
             "position of the contact point x [m]",
             "contact force [N]",
         )?;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(window.0, ylo), (window.1, yhi)],
-                WINDOW_FILL.filled(),
-            )))
-            .map_err(err)?;
+        shade_x(&mut chart, (window.0, window.1), (ylo, yhi), WINDOW_FILL)?;
         chart
             .draw_series(LineSeries::new(
                 decimate(x, filtered, x0, x1, PLOT_PX),
@@ -153,12 +148,7 @@ pub fn profiles(
             "height above the nominal contact height [mm]",
         )?;
         if let Some(w) = window {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(w.0, ylo), (w.1, yhi)],
-                    WINDOW_FILL.filled(),
-                )))
-                .map_err(err)?;
+            shade_x(&mut chart, w, (ylo, yhi), WINDOW_FILL)?;
         }
         for p in shapes {
             let c = sigma_colour(p.colour);
@@ -337,12 +327,7 @@ pub fn exceedance(
             "probability of exceeding [-]",
         )?;
         if let Some(c) = beyond {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(c, 0.0), (x1, ytop)],
-                    BEYOND_FILL.filled(),
-                )))
-                .map_err(err)?;
+            shade_x(&mut chart, (c, x1), (0.0, ytop), BEYOND_FILL)?;
         }
         // the curves end where they leave the plot (no clamping at its top)
         let inside = |v: &[f64]| -> Vec<(f64, f64)> {
@@ -386,12 +371,7 @@ pub fn exceedance(
                 NOMINAL_RED.stroke_width(2),
             ))
             .map_err(err)?;
-        chart
-            .draw_series(LineSeries::new(
-                [(sigma_star_mm, 0.0), (sigma_star_mm, ytop)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(err)?;
+        vline(&mut chart, sigma_star_mm, (0.0, ytop))?;
         if let Some(o) = own {
             chart
                 .draw_series(DashedLineSeries::new(
@@ -468,12 +448,7 @@ pub fn threshold_cdf(
             "fraction of samples whose threshold ≤ σ [-]",
         )?;
         if let Some(c) = beyond {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(c, 0.0), (x_max_mm, ytop)],
-                    BEYOND_FILL.filled(),
-                )))
-                .map_err(err)?;
+            shade_x(&mut chart, (c, x_max_mm), (0.0, ytop), BEYOND_FILL)?;
         }
         for (i, c) in curves.into_iter().enumerate() {
             // a staircase of one step per sample: min/max-decimated per pixel column
@@ -485,12 +460,7 @@ pub fn threshold_cdf(
                 ))
                 .map_err(err)?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                [(sigma_star_mm, 0.0), (sigma_star_mm, ytop)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(err)?;
+        vline(&mut chart, sigma_star_mm, (0.0, ytop))?;
         root.present().map_err(err)?;
     }
     Ok(svg)

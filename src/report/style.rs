@@ -166,6 +166,30 @@ pub(crate) fn axes<'a, 'b>(
     Ok(chart)
 }
 
+/// Shades the band x ∈ [x.0, x.1] over y ∈ [y.0, y.1] (the window, an unresolved range).
+pub(crate) fn shade_x(
+    chart: &mut Chart,
+    x: (f64, f64),
+    y: (f64, f64),
+    c: RGBColor,
+) -> Result<(), String> {
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(x.0, y.0), (x.1, y.1)],
+            c.filled(),
+        )))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// A thin black vertical line at x over y ∈ [y.0, y.1] (σ*).
+pub(crate) fn vline(chart: &mut Chart, x: f64, y: (f64, f64)) -> Result<(), String> {
+    chart
+        .draw_series(LineSeries::new([(x, y.0), (x, y.1)], BLACK.stroke_width(1)))
+        .map_err(err)?;
+    Ok(())
+}
+
 /// A white canvas of `WIDTH` × `height` writing into `svg`, with a title strip.
 pub(crate) fn canvas(svg: &mut String, height: u32) -> Area<'_> {
     SVGBackend::with_string(svg, (WIDTH, height)).into_drawing_area()

@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
-use ocrtol::tolerance::{Criteria, Silent, compute_thresholds, exact_sigma_star};
+use ocrtol::tolerance::{Criteria, Resolve, Silent, compute_thresholds, exact_sigma_star};
 
 fn bench(c: &mut Criterion) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
@@ -32,10 +32,17 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("exact sigma* of 10000 samples", |b| {
         b.iter(|| {
-            exact_sigma_star(&sur, &criteria, &errors, &nominal, &Silent)
-                .unwrap()
-                .0
-                .sigma_star
+            exact_sigma_star(
+                &sur,
+                &criteria,
+                &errors,
+                &nominal,
+                Resolve::EveryLimit,
+                &Silent,
+            )
+            .unwrap()
+            .0
+            .sigma_star
         })
     });
     g.finish();

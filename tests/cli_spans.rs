@@ -1,8 +1,9 @@
 //! Source: issue 8, "Command" and "Verification" (bad input; a 1- and a 2-thread run give
 //! identical spans.json apart from timings).
 //! Setup: the `ocrtol spans` binary on small study files: one bad `[spans]` key each; a study
-//! whose std limit lies below every nominal std (no admissible σ anywhere); a 2-span grid plus a
-//! speed case with a 2-evaluation Brent refinement, 150 samples per layout (few samples keep it
+//! whose std limit lies below every nominal std (no admissible σ anywhere); a 3-span grid plus a
+//! speed case with a 2-evaluation Brent refinement of the nominal std (smallest at the middle
+//! span), 150 samples per layout (few samples keep it
 //! short; the thread count does not enter the numbers whatever the count).
 //! Goal: bad input → exit code 2 naming the key and value, no output folder; a layout without an
 //! admissible σ is a row with its reason and exit code 0; `--json` prints one object with the
@@ -150,8 +151,8 @@ fn strip_times(v: &mut serde_json::Value) {
 fn one_and_two_threads_give_the_same_files() {
     let (d, study) = study_with(
         "threads",
-        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [7.5, 8.0]\ncases = [{ speed_kmh = 110.0 }]\n\
-         optimise = { parameter = \"span_m\", max_evaluations = 2 }",
+        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [8.5, 9.0, 9.5]\ncases = [{ speed_kmh = 110.0 }]\n\
+         optimise = { parameter = \"span_m\", objective = \"nominal-std\", max_evaluations = 2 }",
     );
     let mut files = Vec::new();
     for t in ["1", "2"] {
@@ -180,7 +181,7 @@ fn one_and_two_threads_give_the_same_files() {
             assert!(v.get(k).is_some(), "missing {k}");
         }
         let layouts = v["layouts"].as_array().unwrap();
-        assert_eq!(layouts.len(), 3);
+        assert_eq!(layouts.len(), 4);
         for l in layouts {
             for k in [
                 "span_m",
@@ -199,15 +200,17 @@ fn one_and_two_threads_give_the_same_files() {
         }
         let best = &v["best"];
         assert_eq!(best["evaluations"], 2);
+        // the nominal std is smallest at 9 m of the three (4.86 N against 5.09 and 5.12 N)
+        assert_eq!(best["grid_best"], 1);
         let b = best["value"].as_f64().unwrap();
-        assert!((7.5..=8.0).contains(&b), "best span {b}");
+        assert!((8.5..=9.5).contains(&b), "best span {b}");
         let mut json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap())
                 .unwrap();
         strip_times(&mut json);
         let read = |n: &str| std::fs::read_to_string(out.join(n)).unwrap();
-        // 2 grid points + 2 refinement evaluations, header
-        assert_eq!(read("candidates.csv").lines().count(), 5);
+        // 3 grid points + 2 refinement evaluations, header
+        assert_eq!(read("candidates.csv").lines().count(), 6);
         assert!(read("layouts.csv").starts_with("layout,span_m,speed_kmh,n_supports"));
         assert!(out.join("study.resolved.toml").exists());
         files.push((json, read("layouts.csv"), read("candidates.csv")));
@@ -218,5 +221,44 @@ fn one_and_two_threads_give_the_same_files() {
     );
     assert_eq!(files[0].1, files[1].1, "layouts.csv differs");
     assert_eq!(files[0].2, files[1].2, "candidates.csv differs");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Regression (issue 8 review): with the best grid point at an end of the grid the refinement
+/// crept towards that end in 8 evaluations, none better than the grid point; and candidates.csv
+/// listed grid points outside `optimise.range`.
+#[test]
+fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
+    // the nominal std rises with the span over 6.5–7.5 m (1.35, 1.55, 2.05 N at 130 km/h): the
+    // best of the range [6.5, 7.0] is its end 6.5 m, which is also the grid's end
+    let (d, study) = study_with(
+        "edge",
+        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [6.5, 7.0, 7.5]\n\
+         optimise = { parameter = \"span_m\", objective = \"nominal-std\", range = [6.5, 7.0] }",
+    );
+    let out = d.join("out");
+    let (code, stdout, stderr) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "20",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("refinement not run"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
+    let best = &v["best"];
+    assert_eq!(best["evaluations"], 0);
+    assert_eq!(best["value"], 6.5);
+    assert_eq!(best["at_grid_edge"], true);
+    let cand = std::fs::read_to_string(out.join("candidates.csv")).unwrap();
+    // header + the two grid points inside [6.5, 7.0]; 7.5 m lies outside the range
+    assert_eq!(cand.lines().count(), 3, "{cand}");
+    assert!(
+        !cand.lines().any(|l| l.split(',').nth(3) == Some("7.5")),
+        "{cand}"
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }

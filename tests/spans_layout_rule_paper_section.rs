@@ -90,7 +90,9 @@ fn generated_8m_layout_is_the_paper_section_with_its_sigma_star() {
     assert_eq!(o.tolerance_mm, Some(tol.tolerance_mm));
     assert_eq!(o.active_limit.as_deref(), Some(tol.active_limit.as_str()));
     assert_eq!(o.nominal.std, tol.nominal.std);
-    assert_eq!(o.direct_samples, tol.direct_samples);
+    // spans resolves directly only up to the overall optimistic bound (the tolerance command up
+    // to each limit's own): never more samples, the same σ*
+    assert!(o.direct_samples <= tol.direct_samples);
     std::fs::remove_dir_all(&d).unwrap();
 }
 

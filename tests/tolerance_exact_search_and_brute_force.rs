@@ -11,7 +11,9 @@
 //! for the (first 10) finite thresholds resolved by direct simulation (Brent beyond the outside
 //! touch; 6 in this study), and for
 //! 10 samples resolved as passing up to the cap, direct runs at three σ between their touch and
-//! the cap pass too (the assumption that lets one run at the cap stand for the whole interval).
+//! the cap pass too (the assumption that lets one run at the cap stand for the whole interval);
+//! (e) resolving only up to the overall optimistic bound (`Resolve::Binding`, `ocrtol spans`)
+//! gives the same σ* within the direct search's 1 µm and the same active limit.
 
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::summary::upper_bound_one_sided;
@@ -19,7 +21,7 @@ use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::{AffineSurrogate, Method, run_case};
 use ocrtol::tolerance::root_search::search_sigma_star;
 use ocrtol::tolerance::thresholds::draws;
-use ocrtol::tolerance::{Criteria, Silent, ThresholdMethod, exact_sigma_star};
+use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_star};
 
 #[test]
 fn exact_sigma_star_equals_search_and_brute_force() {
@@ -36,11 +38,40 @@ fn exact_sigma_star_equals_search_and_brute_force() {
         ..Default::default()
     };
     let n = errors.samples;
-    let (star, thr) = exact_sigma_star(&sur, &criteria, &errors, &nominal, &Silent).unwrap();
+    let (star, thr) = exact_sigma_star(
+        &sur,
+        &criteria,
+        &errors,
+        &nominal,
+        Resolve::EveryLimit,
+        &Silent,
+    )
+    .unwrap();
     eprintln!(
         "{} samples resolved by direct simulation ({} runs)",
         thr.direct_samples, thr.direct_runs
     );
+    // `ocrtol spans` resolves only up to the overall optimistic bound: the same σ* (within
+    // the direct root search's 1 µm; bit for bit when σ* is an affine threshold) and active
+    // limit, with at most as many direct samples
+    let (bind, tb) = exact_sigma_star(
+        &sur,
+        &criteria,
+        &errors,
+        &nominal,
+        Resolve::Binding,
+        &Silent,
+    )
+    .unwrap();
+    eprintln!(
+        "binding only: σ* {:.9} mm, {} direct samples ({} runs)",
+        bind.sigma_star * 1e3,
+        tb.direct_samples,
+        tb.direct_runs
+    );
+    assert!((bind.sigma_star - star.sigma_star).abs() <= 1e-6);
+    assert_eq!(bind.active, star.active);
+    assert!(tb.direct_samples <= thr.direct_samples);
     let counts = |sigma: f64| -> Vec<u64> {
         let case = run_case(&sur, &errors, sigma * 1e3, n, Method::Surrogate, &|_| {});
         criteria.failing(case.samples.iter().map(|r| &r.indicators))

@@ -20,7 +20,7 @@ use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::normal::phi;
 use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
-use ocrtol::tolerance::{Criteria, Silent, ThresholdMethod, exact_sigma_star};
+use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_star};
 
 #[test]
 fn single_support_loss_probability_closed_form() {
@@ -71,7 +71,15 @@ fn single_support_loss_probability_closed_form() {
         samples: 4000,
         ..Default::default()
     };
-    let (star, thr) = exact_sigma_star(&sur, &criteria, &errors, &nominal, &Silent).unwrap();
+    let (star, thr) = exact_sigma_star(
+        &sur,
+        &criteria,
+        &errors,
+        &nominal,
+        Resolve::EveryLimit,
+        &Silent,
+    )
+    .unwrap();
     let direct = thr
         .samples
         .iter()

@@ -177,6 +177,10 @@ pub struct SpansReport {
     pub layouts: Vec<LayoutReport>,
     /// Distinct layouts evaluated (equal layouts are evaluated once).
     pub distinct_layouts: usize,
+    /// Distinct element matrices computed, each once for all layouts.
+    pub shared_elements: usize,
+    /// Distinct low-pass filters designed, each once for all layouts.
+    pub shared_filters: usize,
     /// The refined optimum (null without `[spans.optimise]`).
     pub best: Option<BestReport>,
     /// Wall time of the layouts, of the refinement and in total [s].
@@ -393,6 +397,8 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
         window_length_m: spans.window_length_m,
         layouts: r.layouts.iter().map(LayoutReport::from).collect(),
         distinct_layouts: r.distinct_layouts,
+        shared_elements: r.shared_elements,
+        shared_filters: r.shared_filters,
         best: r.optimum.as_ref().map(|b| BestReport {
             parameter: b.parameter.clone(),
             objective: b.objective,
@@ -536,7 +542,11 @@ pub fn spans_table(r: &SpansReport) -> String {
             b.evaluations,
             b.termination
                 .as_deref()
-                .map_or(String::new(), |s| format!(", argmin: {s}"))
+                .map_or(String::new(), |s| if b.evaluations == 0 {
+                    format!("; refinement {s}")
+                } else {
+                    format!(", argmin: {s}")
+                })
         );
         if b.at_grid_edge {
             let at_range_end =
@@ -559,6 +569,13 @@ pub fn spans_table(r: &SpansReport) -> String {
         t,
         "time: layouts {:.1} s ({:.1} s per layout, in parallel), refinement {:.1} s, total {:.1} s",
         r.layouts_s, per, r.refinement_s, r.elapsed_s
+    );
+    let _ = writeln!(
+        t,
+        "built once for all layouts: {} distinct element matrices, {} filter{}",
+        r.shared_elements,
+        r.shared_filters,
+        if r.shared_filters == 1 { "" } else { "s" }
     );
     t
 }

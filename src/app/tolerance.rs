@@ -19,7 +19,7 @@ use crate::tolerance::fit::{ProbitFit, QuantileFit, fit_probit, fit_quantile};
 use crate::tolerance::root_search::search_sigma_star;
 use crate::tolerance::search::{CriterionAtSigma, failing_at};
 use crate::tolerance::{
-    Criteria, Progress, SigmaStar, Thresholds, ToleranceError, exact_sigma_star,
+    Criteria, Progress, Resolve, SigmaStar, Thresholds, ToleranceError, exact_sigma_star,
 };
 
 /// How σ* is found.
@@ -581,7 +581,7 @@ fn exact(
         bar: std::sync::Mutex::new(indicatif::ProgressBar::hidden()),
         clock,
     };
-    exact_sigma_star(sur, criteria, errors, nominal, &bars).map_err(no_answer)
+    exact_sigma_star(sur, criteria, errors, nominal, Resolve::EveryLimit, &bars).map_err(no_answer)
 }
 
 /// Failing count of every criterion over a Monte Carlo of `errors` at σ [m].

@@ -7,10 +7,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::settings::Objective;
-use crate::sim::{SimError, Simulator};
+use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
 use crate::surrogate::AffineSurrogate;
-use crate::tolerance::{Criteria, Silent, exact_sigma_star};
+use crate::tolerance::{Criteria, Resolve, Silent, exact_sigma_star};
 
 /// Judged nominal window indicators [N] (raw or filtered, as `[limits]` judges them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -59,13 +59,25 @@ impl Outcome {
 
 /// Evaluates the validated study of one layout (`errors.samples` samples, its seed).
 pub fn evaluate(study: &Study) -> Result<Outcome, SimError> {
+    evaluate_with(study, &SharedParts::new())
+}
+
+/// [`evaluate`] with the element matrices and the filter taken from `parts` (the same outcome).
+pub fn evaluate_with(study: &Study, parts: &SharedParts) -> Result<Outcome, SimError> {
     let t0 = Instant::now();
-    let sim = Simulator::new(&study.model())?;
+    let sim = Simulator::with_shared(&study.model(), parts)?;
     let criteria = Criteria::new(&study.limits);
     let ind = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
     let (mean, std, max, min) = criteria.judged(&ind);
     let sur = AffineSurrogate::build(&sim);
-    let r = exact_sigma_star(&sur, &criteria, &study.errors, &ind, &Silent);
+    let r = exact_sigma_star(
+        &sur,
+        &criteria,
+        &study.errors,
+        &ind,
+        Resolve::Binding,
+        &Silent,
+    );
     let (sigma_star_mm, tolerance_mm, active_limit, no_answer, direct_samples) = match r {
         Ok((star, thr)) => (
             Some(star.sigma_star * 1e3),

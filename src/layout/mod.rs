@@ -12,13 +12,13 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use evaluate::{Nominal, Outcome, evaluate};
+pub use evaluate::{Nominal, Outcome, evaluate, evaluate_with};
 pub use optimise::{Minimum, bracket, minimise, minimise_from};
 pub use rule::{Case, Layout, cases, layout_study};
 pub use settings::{Objective, OptMethod, OptimiseSettings, RangeSpec, SpansSettings, Values};
 
 use crate::model::invalid;
-use crate::sim::SimError;
+use crate::sim::{SharedParts, SimError};
 use crate::study::Study;
 use crate::tolerance::Progress;
 
@@ -88,7 +88,8 @@ pub struct Optimum {
     pub best_value: f64,
     /// Evaluations of the refinement.
     pub evaluations: usize,
-    /// argmin's termination reason (None when the bracket was empty).
+    /// argmin's termination reason; why it was not run when the best grid point lies at an
+    /// end of the grid (`at_grid_edge`); None when the bracket was empty.
     pub termination: Option<String>,
     /// The caveat of every refinement.
     pub note: String,
@@ -105,11 +106,20 @@ pub struct SpanStudy {
     pub candidates: Vec<Candidate>,
     /// Distinct layouts evaluated for the table (equal ones are evaluated once).
     pub distinct_layouts: usize,
+    /// Distinct element matrices computed for all layouts (each built once and shared).
+    pub shared_elements: usize,
+    /// Distinct low-pass filters designed for all layouts (each built once and shared).
+    pub shared_filters: usize,
 }
 
 /// The caveat printed with every optimum.
 pub const BRACKET_NOTE: &str = "the refinement searches only between the neighbours of the best \
      grid point: the grid must be fine enough to bracket the optimum";
+
+/// Why the refinement is not run when the best grid point lies at an end of its grid line.
+pub const GRID_EDGE_NOTE: &str = "not run: the best grid point lies at an end of the grid \
+     (within the range), so no pair of worse grid neighbours brackets a minimum: the optimum lies \
+     at that end or beyond it";
 
 /// Checks a span study without running it: the `[spans]` table, every generated layout, the
 /// optimisation. Returns the number of layouts.
@@ -160,11 +170,13 @@ pub fn run(base: &Study, progress: &dyn Progress) -> Result<SpanStudy, SimError>
         });
         key_of.push(d);
     }
+    // element matrices and the filter, built once for every layout
+    let parts = SharedParts::new();
     progress.start("layouts", distinct.len());
     let outcomes: Vec<Outcome> = distinct
         .par_iter()
         .map(|&i| {
-            let r = evaluate(&studies[i].0);
+            let r = evaluate_with(&studies[i].0, &parts);
             progress.inc(1);
             r
         })
@@ -182,7 +194,7 @@ pub fn run(base: &Study, progress: &dyn Progress) -> Result<SpanStudy, SimError>
         .collect();
     let (optimum, candidates) = match (&spans.optimise, opt_plan) {
         (Some(o), Some(range)) => {
-            let (opt, cand) = refine(base, &spans, o, range, &layouts, progress)?;
+            let (opt, cand) = refine(base, &spans, o, range, &layouts, &parts, progress)?;
             (Some(opt), cand)
         }
         _ => (None, Vec::new()),
@@ -192,6 +204,8 @@ pub fn run(base: &Study, progress: &dyn Progress) -> Result<SpanStudy, SimError>
         optimum,
         candidates,
         distinct_layouts: distinct.len(),
+        shared_elements: parts.elements.len(),
+        shared_filters: parts.filters(),
     })
 }
 
@@ -247,6 +261,7 @@ fn refine(
     o: &OptimiseSettings,
     range: (f64, f64),
     layouts: &[Row],
+    parts: &SharedParts,
     progress: &dyn Progress,
 ) -> Result<(Optimum, Vec<Candidate>), SimError> {
     let p = o.parameter.as_str();
@@ -298,10 +313,13 @@ fn refine(
     template.fixed_counts = fixed_counts;
     template.origin = "spans.optimise".into();
 
+    // the grid points inside the range are the candidates of the grid search
     let mut candidates: Vec<Candidate> = layouts
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.case.is_grid())
+        .filter(|(_, r)| {
+            r.case.is_grid() && r.case.get(p).is_some_and(|x| x >= range.0 && x <= range.1)
+        })
         .enumerate()
         .map(|(k, (i, r))| Candidate {
             order: k,
@@ -314,7 +332,12 @@ fn refine(
         .collect();
 
     let mut best = (layouts[grid_best].clone(), Source::Grid, bx);
-    let (evaluations, termination) = if lo < hi {
+    // At an end of its grid line the best point has no worse grid neighbour on one side, so
+    // no bracket encloses a minimum: the minimiser would only creep towards that end (8
+    // evaluations at 10 m on the shipped study, none better than the grid point). Not run.
+    let (evaluations, termination) = if at_grid_edge {
+        (0, Some(GRID_EDGE_NOTE.to_string()))
+    } else if lo < hi {
         progress.start("refinement", o.max_evaluations);
         // an evaluation whose study equals a grid point's (the best grid point itself, with its
         // own counts) reuses that grid point's outcome
@@ -336,7 +359,7 @@ fn refine(
                 .and_then(|(s, layout)| {
                     let outcome = match known.get(&s.to_toml()) {
                         Some(o) => o.clone(),
-                        None => evaluate(&s)?,
+                        None => evaluate_with(&s, parts)?,
                     };
                     Ok(Row {
                         case,

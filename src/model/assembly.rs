@@ -3,6 +3,7 @@
 use super::ModelError;
 use super::band::SymBand;
 use super::beam::{self, BeamProps};
+use super::library::ElementLibrary;
 use super::section::{Mesh, Section};
 use super::settings::{DampingSettings, FlangeSettings, RailSettings};
 
@@ -56,6 +57,18 @@ impl RailModel {
         flange: &FlangeSettings,
         damping: &DampingSettings,
     ) -> Result<Self, ModelError> {
+        Self::with_library(section, rail, flange, damping, &ElementLibrary::new())
+    }
+
+    /// [`RailModel::new`] taking the element matrices from `lib` (computed there once per
+    /// distinct element): the same model bit for bit.
+    pub fn with_library(
+        section: &Section,
+        rail: &RailSettings,
+        flange: &FlangeSettings,
+        damping: &DampingSettings,
+        lib: &ElementLibrary,
+    ) -> Result<Self, ModelError> {
         rail.validate()?;
         flange.validate()?;
         damping.validate()?;
@@ -69,12 +82,12 @@ impl RailModel {
         let mut elem_phi = Vec::with_capacity(mesh.elements());
         for e in 0..mesh.elements() {
             let l = mesh.node_x[e + 1] - mesh.node_x[e];
-            elem_phi.push(beam::phi(&props, l));
-            k.add_block(2 * e, 4, &beam::stiffness(&props, l));
-            m.add_block(2 * e, 4, &beam::mass(&props, l));
-            let fe = beam::uniform_load(&props, l, q);
+            let el = lib.get(&props, l, q);
+            elem_phi.push(el.phi);
+            k.add_block(2 * e, 4, &el.k);
+            m.add_block(2 * e, 4, &el.m);
             for r in 0..4 {
-                f_gravity[2 * e + r] += fe[r];
+                f_gravity[2 * e + r] += el.load[r];
             }
         }
         for &node in &mesh.support_node {

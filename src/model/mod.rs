@@ -4,12 +4,14 @@
 pub mod assembly;
 pub mod band;
 pub mod beam;
+pub mod library;
 pub mod modal;
 pub mod pantograph;
 pub mod section;
 pub mod settings;
 
 pub use assembly::{ContactShape, RailModel};
+pub use library::ElementLibrary;
 pub use pantograph::Pantograph;
 pub use section::{Mesh, Section, SectionSettings};
 pub use settings::{

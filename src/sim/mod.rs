@@ -11,6 +11,7 @@ pub mod newmark;
 mod pantograph;
 pub mod run;
 pub mod settings;
+pub mod shared;
 pub mod system;
 pub mod verify;
 
@@ -19,6 +20,7 @@ pub use run::{ContactLaw, Snapshot, Trace};
 pub use settings::{
     InitialVelocity, Integrator, RunSettings, Solver, StartProcedure, StopAt, WindowSettings,
 };
+pub use shared::SharedParts;
 pub use system::{ModelSettings, Simulator};
 
 /// Errors of the simulation layer.

@@ -6,12 +6,13 @@ use serde::{Deserialize, Serialize};
 
 use super::SimError;
 use super::banded::BandedData;
-use super::filter::{Iir, butter_lowpass};
+use super::filter::Iir;
 use super::indicators::{self, Indicators, LossScope};
 use super::modal::ModalData;
 use super::newmark::Coeffs;
 use super::pantograph::PanStep;
 use super::settings::{RunSettings, Solver, StartProcedure, StopAt, WindowSettings};
+use super::shared::SharedParts;
 use crate::model::band::BandLdlt;
 use crate::model::modal::modal_basis;
 use crate::model::{
@@ -90,11 +91,18 @@ pub struct Simulator {
 impl Simulator {
     /// Validates the settings and prepares the model.
     pub fn new(s: &ModelSettings) -> Result<Self, SimError> {
+        Self::with_shared(s, &SharedParts::new())
+    }
+
+    /// [`Simulator::new`] taking element matrices and the filter from `parts` (built there on
+    /// first use): the same simulator bit for bit, for a span study's many layouts.
+    pub fn with_shared(s: &ModelSettings, parts: &SharedParts) -> Result<Self, SimError> {
         s.run.validate()?;
         s.pantograph.validate()?;
         s.contact.validate()?;
         let section = Section::new(&s.section)?;
-        let rail = RailModel::new(&section, &s.rail, &s.flange, &s.damping)?;
+        let rail =
+            RailModel::with_library(&section, &s.rail, &s.flange, &s.damping, &parts.elements)?;
         let window = s.window.resolve(&section.support_x)?;
         let dt = s.run.dt();
         s.window.validate(dt)?;
@@ -158,7 +166,8 @@ impl Simulator {
         if window_steps.is_empty() {
             return Err(invalid("window.end_m", window.1, "the window holds no time step").into());
         }
-        let filter = butter_lowpass(s.window.filter_order, s.window.filter_cutoff_hz, 1.0 / dt)
+        let filter = parts
+            .filter(s.window.filter_order, s.window.filter_cutoff_hz, 1.0 / dt)
             .map_err(|why| invalid("window.filter_cutoff_hz", s.window.filter_cutoff_hz, &why))?;
         let coeffs = Coeffs::new(s.run.integrator, dt, s.run.hht_alpha);
         let k_factor = rail.k.ldlt().ok_or(ModelError::Singular {

@@ -40,6 +40,10 @@ pub struct Touches {
     /// indicators (from the first law record to the window end plus the filter's settle
     /// distance): beyond this σ the window indicators are no longer affine.
     pub loss_outside: f64,
+    /// Raw force reaches 0 at a record before the window (from the first law record): beyond
+    /// this σ the raw window indicators are no longer affine. A touch after the window end
+    /// cannot move the raw window force (it lies in its future), only the filtered one.
+    pub loss_before: f64,
     /// Raw window force reaches `Levels::max_n`.
     pub max: f64,
     /// Raw window force reaches `Levels::min_n`.
@@ -183,6 +187,7 @@ impl AffineSurrogate<'_> {
         let never = Touches {
             loss_window: f64::INFINITY,
             loss_outside: f64::INFINITY,
+            loss_before: f64::INFINITY,
             max: f64::INFINITY,
             min: f64::INFINITY,
             filtered_max: f64::INFINITY,
@@ -210,6 +215,9 @@ impl AffineSurrogate<'_> {
                         }
                     } else {
                         touch(&mut o.loss_outside, f, h);
+                        if r < win.start {
+                            touch(&mut o.loss_before, f, h);
+                        }
                     }
                 }
             },

@@ -22,6 +22,18 @@ pub trait Progress: Sync {
     fn finish(&self);
 }
 
+/// How far the exact method resolves thresholds that need direct simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resolve {
+    /// Every limit's own σ* is exact (up to 1.5 × the overall bound): `ocrtol tolerance`
+    /// reports each limit's σ* and fits each limit's exceedance curve.
+    EveryLimit,
+    /// Only the overall σ* and its active limit are exact: thresholds are resolved up to the
+    /// overall optimistic bound, which the true σ* never exceeds (`ocrtol spans`). The other
+    /// limits' σ* are then only known to be at least the overall σ*.
+    Binding,
+}
+
 /// A progress observer that ignores everything.
 pub struct Silent;
 
@@ -53,11 +65,16 @@ fn optimistic(thr: &Thresholds, c: usize) -> Vec<f64> {
 /// Above that cap a resolved sample's threshold is reported as ∞ (`Thresholds::direct_cap`).
 /// When the optimistic bound is infinite (most samples leave the affine range before failing),
 /// the cap is twice the largest finite threshold or outside touch, at most 1 m.
+///
+/// With [`Resolve::Binding`] the cap is the overall optimistic bound itself: the count of
+/// thresholds below any σ ≤ cap is then exact, so the overall σ* (≤ the bound) and its active
+/// limit are the same as with [`Resolve::EveryLimit`] up to the 1 µm of the direct root search.
 pub fn exact_sigma_star(
     sur: &AffineSurrogate,
     criteria: &Criteria,
     errors: &ErrorSettings,
     nominal: &Indicators,
+    resolve: Resolve,
     progress: &dyn Progress,
 ) -> Result<(SigmaStar, Thresholds), ToleranceError> {
     let n = errors.samples;
@@ -68,12 +85,15 @@ pub fn exact_sigma_star(
         .map(|c| optimistic(&thr, c))
         .collect();
     let upper = sigma_star(&opt, criteria, nominal)?;
-    let mut cap = upper
-        .criteria
-        .iter()
-        .map(|c| c.sigma_star)
-        .fold(0.0, f64::max)
-        .min(1.5 * upper.sigma_star);
+    let mut cap = match resolve {
+        Resolve::EveryLimit => upper
+            .criteria
+            .iter()
+            .map(|c| c.sigma_star)
+            .fold(0.0, f64::max)
+            .min(1.5 * upper.sigma_star),
+        Resolve::Binding => upper.sigma_star,
+    };
     if !cap.is_finite() {
         // Too many samples leave the affine range for the optimistic bound to be finite: resolve
         // up to twice the largest finite threshold or outside touch (at most 1 m, the largest σ

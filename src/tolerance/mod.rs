@@ -10,7 +10,7 @@ pub mod root_search;
 pub mod search;
 pub mod thresholds;
 
-pub use exact::{Progress, Silent, exact_sigma_star};
+pub use exact::{Progress, Resolve, Silent, exact_sigma_star};
 pub use limits::{Criteria, Criterion};
 pub use search::{CriterionAtSigma, SigmaStar, sigma_star};
 pub use thresholds::{

@@ -5,9 +5,10 @@
 //! a quadratic in σ. A sample fails every criterion from its window-loss σ on, and is counted as
 //! failing a criterion from its threshold on.
 //!
-//! Where a sample's prediction touches zero *outside* the window (before it, or within the
-//! filter's settle distance after it) below one of its thresholds, the window indicators beyond
-//! that σ are no longer affine: such a threshold is resolved by direct simulation (resumed from
+//! Where a sample's prediction touches zero *outside* the window below one of its thresholds
+//! (before it; for filtered indicators also within the filter's settle distance after it, which
+//! the raw window force, lying in its past, never feels), the window indicators beyond that σ
+//! are no longer affine: such a threshold is resolved by direct simulation (resumed from
 //! the surrogate's stored states) with argmin's Brent root finder between the touch and a cap
 //! (`direct_threshold`).
 
@@ -184,7 +185,12 @@ pub fn compute_thresholds(
                     let m = moments.along(z);
                     SampleThresholds {
                         sigma: affine_thresholds(criteria, t, &m),
-                        affine_until: t.loss_outside,
+                        // raw indicators: only a touch before the window matters
+                        affine_until: if criteria.filtered {
+                            t.loss_outside
+                        } else {
+                            t.loss_before
+                        },
                         method: ThresholdMethod::Exact,
                         moments: m,
                     }

@@ -39,3 +39,36 @@ impl SharedParts {
         self.filters.lock().expect("filters").len()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{ModelSettings, Simulator};
+
+    #[test]
+    fn a_model_built_from_shared_parts_equals_one_built_alone() {
+        let s = ModelSettings::default();
+        let parts = SharedParts::new();
+        let alone = Simulator::new(&s).unwrap();
+        let first = Simulator::with_shared(&s, &parts).unwrap();
+        let elements = parts.elements.len();
+        // a second model takes everything from the parts: nothing new is built
+        let second = Simulator::with_shared(&s, &parts).unwrap();
+        assert_eq!(parts.elements.len(), elements);
+        assert_eq!(parts.filters(), 1);
+        // the paper section's elements take only a few distinct lengths (12 of ~1 450, lengths
+        // that differ in their last bits counting as distinct)
+        let total = alone.rail.mesh.elements();
+        assert!(
+            elements >= 1 && 10 * elements < total,
+            "{elements} distinct of {total} elements"
+        );
+        let zero = vec![0.0; alone.supports()];
+        let f = alone.simulate_offsets(&zero).force;
+        for sim in [&first, &second] {
+            assert_eq!(sim.u_static, alone.u_static);
+            assert_eq!(sim.filter, alone.filter);
+            assert_eq!(sim.simulate_offsets(&zero).force, f);
+        }
+    }
+}

@@ -87,6 +87,9 @@ pub enum Command {
         /// Output folder (default: reports/<study name>/).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Also write inputs.csv: the offset of every support [mm] of every sample.
+        #[arg(long)]
+        inputs: bool,
         /// Print the summary as one JSON object on stdout.
         #[arg(long)]
         json: bool,

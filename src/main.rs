@@ -107,6 +107,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             sigma_mm,
             method,
             out,
+            inputs,
             json,
             threads,
             no_report,
@@ -122,6 +123,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 },
                 out,
                 progress: !json,
+                inputs,
             };
             let (summary, dir) = montecarlo(&s, &opts)?;
             if json {

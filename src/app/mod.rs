@@ -7,6 +7,7 @@ mod section_files;
 pub mod spans;
 pub mod tolerance;
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -99,9 +100,15 @@ pub fn parse_offsets_mm(text: &str) -> Result<Vec<f64>, String> {
     Ok(out)
 }
 
-/// Result of `ocrtol simulate`.
+/// Result of `ocrtol simulate` (indicators.json, and the `--json` output).
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulateReport {
+    /// ocrtol version that produced it.
+    pub tool_version: String,
+    /// Command line that produced it.
+    pub command_line: String,
+    /// Field name → unit.
+    pub units: Units,
     /// Window indicators.
     #[serde(flatten)]
     pub indicators: Indicators,
@@ -142,7 +149,19 @@ pub fn simulate(
     let run_s = t1.elapsed().as_secs_f64();
     let filtered = filtfilt(&sim.filter, &trace.force);
     let ind = sim.indicators_filtered(&trace.force, &filtered);
+    let mut u = units(INDICATOR_UNITS);
+    u.extend(units(&[
+        ("steps", "-"),
+        ("elapsed_s", "s"),
+        ("build_s", "s"),
+        ("run_s", "s"),
+        ("modes", "-"),
+        ("window_m", "m"),
+    ]));
     let report = SimulateReport {
+        tool_version: TOOL_VERSION.into(),
+        command_line: command_line(),
+        units: u,
         indicators: ind,
         steps: sim.steps,
         elapsed_s: t0.elapsed().as_secs_f64(),
@@ -260,10 +279,36 @@ fn write_simulation(
     .map_err(AppError::Failed)?;
     let p = dir.join("static_profile.svg");
     write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))?;
+    write_resolved_study(dir, study, Some(sim))?;
+    let mut text = format!(
+        "# Support height offsets [mm] this simulation applied, one line per support from support \
+         0 ({}),\n# in the format of --offsets-mm: `ocrtol simulate study.resolved.toml \
+         --offsets-mm {OFFSETS}` reruns it.\n",
+        source.map_or("the nominal section: all zero".to_string(), |f| format!("read from {f}"))
+    );
+    for v in offsets {
+        let _ = writeln!(text, "{}", offset_mm(*v));
+    }
+    let p = dir.join(OFFSETS);
+    write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
     let p = dir.join("indicators.json");
     let json = serde_json::to_string_pretty(report).expect("report serialises");
     write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))?;
     Ok(())
+}
+
+/// The copy of the offsets that `simulate --out` writes.
+const OFFSETS: &str = "offsets_mm.txt";
+
+/// An offset [m] in mm as written to result files: 12 decimals (1e-15 m), trailing zeros cut.
+pub(crate) fn offset_mm(v: f64) -> String {
+    let s = format!("{:.12}", v * 1e3);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" || s.is_empty() {
+        "0".into()
+    } else {
+        s.into()
+    }
 }
 
 /// The study with `--samples` applied (≥ 1), validated.
@@ -297,23 +342,169 @@ pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> indicatif::Pro
     b
 }
 
-/// Writes study.resolved.toml (every default written out, and the start position and run-in
-/// that `sim` derived) into `dir`.
+/// Version of this tool, as result files record it.
+pub(crate) const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The command line of this process as one string (arguments with spaces, quotes or shell
+/// characters in single quotes), recorded in every result folder.
+pub fn command_line() -> String {
+    std::env::args()
+        .map(|a| {
+            let plain = !a.is_empty()
+                && a.chars().all(|c| {
+                    c.is_ascii_alphanumeric() || "-_./=,:+@%".contains(c) || !c.is_ascii()
+                });
+            if plain {
+                a
+            } else {
+                format!("'{}'", a.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The `units` map of a JSON result file: field name → unit ("-" for a pure number). A field
+/// name has the same unit wherever it appears in its file.
+pub type Units = std::collections::BTreeMap<&'static str, &'static str>;
+
+/// A [`Units`] map from pairs.
+pub(crate) fn units(pairs: &[(&'static str, &'static str)]) -> Units {
+    pairs.iter().copied().collect()
+}
+
+/// Units of the fields of [`Indicators`].
+pub(crate) const INDICATOR_UNITS: &[(&str, &str)] = &[
+    ("max", "N"),
+    ("min", "N"),
+    ("mean", "N"),
+    ("std", "N"),
+    ("filtered_max", "N"),
+    ("filtered_min", "N"),
+    ("filtered_mean", "N"),
+    ("filtered_std", "N"),
+    ("stat_max", "N"),
+    ("stat_min", "N"),
+    ("contact_loss", "-"),
+    ("loss_time_fraction", "-"),
+    ("loss_any", "-"),
+    ("first_loss_x_m", "m"),
+];
+
+/// The values `[derived]` of study.resolved.toml holds: what the tool derived from the study.
+#[derive(Debug, Clone, Serialize)]
+struct Derived {
+    tool_version: &'static str,
+    command_line: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    supports: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    section_length_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    x_start_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    x_end_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    run_in_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    window_start_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    window_end_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    window_records: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    steps: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    solver: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    modal_modes: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    modal_cutoff_hz: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    highest_mode_hz: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    note: Option<&'static str>,
+}
+
+/// The `[derived]` table (with its comment) of a study, from its simulator where there is one.
+fn derived_toml(study: &Study, sim: Option<&Simulator>) -> String {
+    let d = match sim {
+        Some(sim) => Derived {
+            tool_version: TOOL_VERSION,
+            command_line: command_line(),
+            supports: Some(sim.supports()),
+            section_length_m: sim.rail.section.support_x.last().copied(),
+            x_start_m: Some(sim.x_start),
+            x_end_m: Some(sim.x_end),
+            run_in_m: Some(sim.run_in),
+            window_start_m: Some(sim.window.0),
+            window_end_m: Some(sim.window.1),
+            window_records: Some(sim.window_steps.len()),
+            steps: Some(sim.steps),
+            solver: Some(if sim.modes().is_some() {
+                "modal"
+            } else {
+                "banded"
+            }),
+            modal_modes: sim.modes(),
+            modal_cutoff_hz: sim.modes().map(|_| study.run.modal_cutoff_hz),
+            highest_mode_hz: sim.highest_mode_hz(),
+            note: None,
+        },
+        None => Derived {
+            tool_version: TOOL_VERSION,
+            command_line: command_line(),
+            supports: None,
+            section_length_m: None,
+            x_start_m: None,
+            x_end_m: None,
+            run_in_m: None,
+            window_start_m: None,
+            window_end_m: None,
+            window_records: None,
+            steps: None,
+            solver: None,
+            modal_modes: None,
+            modal_cutoff_hz: None,
+            highest_mode_hz: None,
+            note: Some("each layout's derived values are in spans.json"),
+        },
+    };
+    let mut t = toml::Table::new();
+    t.insert(
+        "derived".into(),
+        toml::Value::try_from(&d).expect("derived values serialise"),
+    );
+    format!(
+        "\n# Derived by ocrtol from the study above, for reading: ignored when this file is read\n\
+         # back (the tool derives them afresh).\n{}",
+        toml::to_string(&t).expect("derived values serialise")
+    )
+}
+
+/// Writes study.resolved.toml into `dir`: every default written out, the start position and
+/// run-in that `sim` derived as keys of `[run]`, and a `[derived]` table with the other derived
+/// values (window, steps, modes, …), the tool version and the command line. Reading it back
+/// gives the same study (the `[derived]` table is ignored).
 pub(crate) fn write_resolved_study(
     dir: &Path,
     study: &Study,
-    sim: &Simulator,
+    sim: Option<&Simulator>,
 ) -> Result<(), AppError> {
     let mut study = study.clone();
-    study.run.x_start_m = Some(sim.x_start);
-    study.run.run_in_m = Some(sim.run_in);
+    if let Some(sim) = sim {
+        study.run.x_start_m = Some(sim.x_start);
+        study.run.run_in_m = Some(sim.run_in);
+    }
     let p = dir.join("study.resolved.toml");
     let header = format!(
-        "# Study {} fully resolved by ocrtol {} (every default written out).\n",
+        "# Study {} fully resolved by ocrtol {} (every default written out).\n# Command: {}\n",
         study.name,
-        env!("CARGO_PKG_VERSION")
+        TOOL_VERSION,
+        command_line().replace('\n', " ")
     );
-    write_atomic(&p, (header + &study.to_toml()).as_bytes()).map_err(io_fail(&p))
+    let text = header + &study.to_toml() + &derived_toml(&study, sim);
+    write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))
 }
 
 /// A fingerprint of the physics of a study (every table a simulation depends on, defaults and

@@ -10,8 +10,8 @@ use super::section_files::{write_examples, write_section_files};
 use super::{AppError, progress_bar, remove_stale, write_resolved_study};
 use crate::report::files::{ensure_writable_dir, write_atomic};
 use crate::sim::{Indicators, Simulator};
-use crate::study::Study;
-use crate::surrogate::montecarlo::{CaseSummary, summarize};
+use crate::study::{ErrorSettings, Study};
+use crate::surrogate::montecarlo::{CaseSummary, sample_offsets, summarize};
 use crate::surrogate::{AffineSurrogate, CaseResult, Method, run_case};
 
 /// Options of the command line that override the study.
@@ -27,6 +27,8 @@ pub struct McOptions {
     pub out: Option<PathBuf>,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Also write inputs.csv (the offsets of every sample).
+    pub inputs: bool,
 }
 
 /// summary.json (and the `--json` output).
@@ -40,6 +42,14 @@ pub struct McSummary {
     pub study: String,
     /// ocrtol version that produced it.
     pub tool_version: String,
+    /// Command line that produced it.
+    pub command_line: String,
+    /// Field name → unit of every number in this file.
+    pub units: super::Units,
+    /// Distribution of the standardised offsets (`normal`, `truncated-normal`, `uniform`).
+    pub distribution: crate::study::Distribution,
+    /// Truncation bound / uniform half-width in units of σ (unused by `normal`).
+    pub truncation_sigmas: f64,
     /// Master seed.
     pub seed: u64,
     /// Method.
@@ -86,16 +96,20 @@ fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
     Ok(s)
 }
 
+/// Header of samples.csv: one row per σ and sample, units in the names.
+pub const SAMPLES_HEADER: &str = "sigma_mm,sample,max_n,min_n,mean_n,std_n,filtered_max_n,\
+filtered_min_n,filtered_mean_n,filtered_std_n,stat_max_n,stat_min_n,contact_loss,loss_any,\
+loss_time_fraction,first_loss_x_m,method";
+
 fn samples_csv(cases: &[CaseResult]) -> String {
-    let mut s = String::from(
-        "sigma_mm,sample,max,min,mean,std,filtered_max,filtered_min,filtered_std,contact_loss,loss_time_fraction,method\n",
-    );
+    let mut s = String::from(SAMPLES_HEADER);
+    s.push('\n');
     for c in cases {
         for (i, r) in c.samples.iter().enumerate() {
             let d = &r.indicators;
             let _ = writeln!(
                 s,
-                "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{:.9},{}",
+                "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{},{:.9},{},{}",
                 c.sigma_mm,
                 i,
                 d.max,
@@ -104,11 +118,39 @@ fn samples_csv(cases: &[CaseResult]) -> String {
                 d.std,
                 d.filtered_max,
                 d.filtered_min,
+                d.filtered_mean,
                 d.filtered_std,
+                d.stat_max,
+                d.stat_min,
                 d.contact_loss,
+                d.loss_any,
                 d.loss_time_fraction,
+                d.first_loss_x_m.map_or(String::new(), |x| format!("{x:.6}")),
                 r.method.as_str()
             );
+        }
+    }
+    s
+}
+
+/// inputs.csv: per σ and sample, the offset of every support [mm] as applied (supports counted
+/// from 0; the two end supports are 0), in the rows of samples.csv.
+fn inputs_csv(sur: &AffineSurrogate, errors: &ErrorSettings, sigmas: &[f64], n: usize) -> String {
+    let supports = sur.full_offsets(&vec![0.0; sur.free_supports()]).len();
+    let width = format!("{}", supports.saturating_sub(1)).len().max(2);
+    let mut s = String::from("sigma_mm,sample");
+    for k in 0..supports {
+        let _ = write!(s, ",d{k:0width$}_mm");
+    }
+    s.push('\n');
+    for &sigma in sigmas {
+        for i in 0..n {
+            let d = sample_offsets(errors, sur.free_supports(), i, sigma);
+            let _ = write!(s, "{sigma},{i}");
+            for v in sur.full_offsets(&d) {
+                let _ = write!(s, ",{}", super::offset_mm(v));
+            }
+            s.push('\n');
         }
     }
     s
@@ -119,6 +161,36 @@ const SAMPLES: &str = "samples.csv";
 const SUMMARY: &str = "summary.json";
 const SAMPLES_RUNNING: &str = "samples.in-progress.csv";
 const SUMMARY_RUNNING: &str = "summary.in-progress.json";
+const INPUTS: &str = "inputs.csv";
+
+/// Units of summary.json's fields.
+fn summary_units() -> super::Units {
+    let mut u = super::units(super::INDICATOR_UNITS);
+    u.extend(super::units(&[
+        ("seed", "-"),
+        ("truncation_sigmas", "σ"),
+        ("free_supports", "-"),
+        ("build_s", "s"),
+        ("modes", "-"),
+        ("sigma_mm", "mm"),
+        ("offset_std_mm", "mm"),
+        ("samples", "-"),
+        ("direct_samples", "-"),
+        ("range", "N"),
+        ("sd", "N"),
+        ("p01", "N"),
+        ("p05", "N"),
+        ("p50", "N"),
+        ("p95", "N"),
+        ("p99", "N"),
+        ("p_loss", "-"),
+        ("p_loss_ci", "-"),
+        ("p_loss_any", "-"),
+        ("frac_std_below_nominal", "-"),
+        ("elapsed_s", "s"),
+    ]));
+    u
+}
 
 fn write_results(
     dir: &Path,
@@ -147,8 +219,11 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-    remove_stale(&dir, &[SAMPLES, SUMMARY, SAMPLES_RUNNING, SUMMARY_RUNNING])?;
-    write_resolved_study(&dir, &study, &sim)?;
+    remove_stale(
+        &dir,
+        &[SAMPLES, SUMMARY, SAMPLES_RUNNING, SUMMARY_RUNNING, INPUTS],
+    )?;
+    write_resolved_study(&dir, &study, Some(&sim))?;
 
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
@@ -160,7 +235,11 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
         format_version: 1,
         model_hash: super::model_hash(&study),
         study: study.name.clone(),
-        tool_version: env!("CARGO_PKG_VERSION").to_string(),
+        tool_version: super::TOOL_VERSION.to_string(),
+        command_line: super::command_line(),
+        units: summary_units(),
+        distribution: study.errors.distribution,
+        truncation_sigmas: study.errors.truncation_sigmas,
         seed: study.errors.seed,
         method: o.method,
         complete: false,
@@ -189,6 +268,11 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     write_section_files(&dir, &sim, &sur)?;
     write_examples(&dir, &sim, &sur, &study.errors, &study.errors.sigma_mm)?;
+    if o.inputs {
+        let p = dir.join(INPUTS);
+        let text = inputs_csv(&sur, &study.errors, &study.errors.sigma_mm, n);
+        write_atomic(&p, text.as_bytes()).map_err(super::io_fail(&p))?;
+    }
     write_results(&dir, &cases, &summary, (SAMPLES, SUMMARY))?;
     remove_stale(&dir, &[SAMPLES_RUNNING, SUMMARY_RUNNING])?;
     Ok((summary, dir))
@@ -200,37 +284,62 @@ pub fn summary_table(s: &McSummary) -> String {
         "study {}: nominal window std {:.3} N, max {:.2} N, min {:.2} N\n",
         s.study, s.nominal.std, s.nominal.max, s.nominal.min
     );
-    let _ = writeln!(
-        t,
-        "{:>9} {:>8} {:>7} {:>11} {:>11} {:>11} {:>9} {:>19} {:>8}",
-        "σ [mm]",
-        "samples",
-        "direct",
-        "std mean",
-        "max p95",
-        "min p05",
-        "p_loss",
-        "95 % CI",
-        "time"
-    );
-    let _ = writeln!(
-        t,
-        "{:>9} {:>8} {:>7} {:>11} {:>11} {:>11} {:>9} {:>19} {:>8}",
-        "", "", "", "[N]", "[N]", "[N]", "[-]", "[-]", "[s]"
-    );
-    for c in &s.cases {
+    if s.cases.iter().any(|c| c.offset_std_mm != c.sigma_mm) {
         let _ = writeln!(
             t,
-            "{:>9} {:>8} {:>7} {:>11.3} {:>11.2} {:>11.2} {:>9.4} {:>19} {:>8.2}",
-            c.sigma_mm,
-            c.samples,
-            c.direct_samples,
-            c.std.mean,
-            c.max.p95,
-            c.min.p05,
-            c.p_loss,
-            format!("[{:.4}, {:.4}]", c.p_loss_ci.0, c.p_loss_ci.1),
-            c.elapsed_s
+            "offsets {} (±{} σ): their standard deviation is the column offset std, not σ",
+            serde_json::to_value(s.distribution)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default(),
+            s.truncation_sigmas
+        );
+    }
+    let row = |t: &mut String, c: [&str; 11]| {
+        let _ = writeln!(
+            t,
+            "{:>9} {:>10} {:>8} {:>7} {:>11} {:>11} {:>11} {:>9} {:>19} {:>10} {:>8}",
+            c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
+        );
+    };
+    row(
+        &mut t,
+        [
+            "σ [mm]",
+            "offset std",
+            "samples",
+            "direct",
+            "std mean",
+            "max p95",
+            "min p05",
+            "p_loss",
+            "95 % CI",
+            "p_loss_any",
+            "time",
+        ],
+    );
+    row(
+        &mut t,
+        [
+            "", "[mm]", "", "", "[N]", "[N]", "[N]", "[-]", "[-]", "[-]", "[s]",
+        ],
+    );
+    for c in &s.cases {
+        row(
+            &mut t,
+            [
+                &format!("{}", c.sigma_mm),
+                &format!("{:.4}", c.offset_std_mm),
+                &format!("{}", c.samples),
+                &format!("{}", c.direct_samples),
+                &format!("{:.3}", c.std.mean),
+                &format!("{:.2}", c.max.p95),
+                &format!("{:.2}", c.min.p05),
+                &format!("{:.4}", c.p_loss),
+                &format!("[{:.4}, {:.4}]", c.p_loss_ci.0, c.p_loss_ci.1),
+                &format!("{:.4}", c.p_loss_any),
+                &format!("{:.2}", c.elapsed_s),
+            ],
         );
     }
     let _ = writeln!(

@@ -24,28 +24,41 @@ pub struct SpansOptions {
     pub progress: bool,
 }
 
-/// Units of the numbers in spans.json.
-#[derive(Debug, Clone, Serialize)]
-pub struct Units {
-    /// Lengths.
-    pub length: &'static str,
-    /// Speeds.
-    pub speed: &'static str,
-    /// Forces.
-    pub force: &'static str,
-    /// σ* and tolerances.
-    pub sigma: &'static str,
-    /// Times.
-    pub time: &'static str,
+/// Units of spans.json's fields (field name → unit).
+fn spans_units() -> super::Units {
+    super::units(&[
+        ("seed", "-"),
+        ("samples", "-"),
+        ("regular_length_m", "m"),
+        ("window_length_m", "m"),
+        ("span_m", "m"),
+        ("speed_kmh", "km/h"),
+        ("parameters", "the study key's unit (in its name)"),
+        ("n_supports", "-"),
+        ("regular_spans", "-"),
+        ("window_spans", "-"),
+        ("n_flanges", "-"),
+        ("section_m", "m"),
+        ("window_m", "m"),
+        ("x_start_m", "m"),
+        ("max", "N"),
+        ("min", "N"),
+        ("mean", "N"),
+        ("std", "N"),
+        ("sigma_star_mm", "mm"),
+        ("tolerance_mm", "mm"),
+        ("direct_samples", "-"),
+        ("distinct_layouts", "-"),
+        ("grid_best", "-"),
+        ("range", "the optimised parameter's unit"),
+        ("bracket", "the optimised parameter's unit"),
+        ("value", "the optimised parameter's unit"),
+        ("evaluations", "-"),
+        ("elapsed_s", "s"),
+        ("layouts_s", "s"),
+        ("refinement_s", "s"),
+    ])
 }
-
-const UNITS: Units = Units {
-    length: "m",
-    speed: "km/h",
-    force: "N",
-    sigma: "mm",
-    time: "s",
-};
 
 /// One layout in spans.json.
 #[derive(Debug, Clone, Serialize)]
@@ -160,8 +173,10 @@ pub struct SpansReport {
     pub study: String,
     /// ocrtol version that produced it.
     pub tool_version: String,
-    /// Units of the numbers.
-    pub units: Units,
+    /// Command line that produced it.
+    pub command_line: String,
+    /// Field name → unit of every number in this file.
+    pub units: super::Units,
     /// Master seed of the samples (the same samples for every layout).
     pub seed: u64,
     /// Samples per layout.
@@ -357,13 +372,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     remove_stale(&dir, &[SPANS, LAYOUTS, CANDIDATES])?;
-    let p = dir.join("study.resolved.toml");
-    let header = format!(
-        "# Study {} fully resolved by ocrtol {} (every default written out).\n",
-        study.name,
-        env!("CARGO_PKG_VERSION")
-    );
-    write_atomic(&p, (header + &study.to_toml()).as_bytes()).map_err(io_fail(&p))?;
+    super::write_resolved_study(&dir, &study, None)?;
 
     let bar = Bar {
         show: o.progress,
@@ -380,8 +389,9 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     let report = SpansReport {
         format_version: 1,
         study: study.name.clone(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        units: UNITS,
+        tool_version: super::TOOL_VERSION.into(),
+        command_line: super::command_line(),
+        units: spans_units(),
         seed: study.errors.seed,
         samples: study.errors.samples,
         indicators: match study.limits.indicators {

@@ -113,6 +113,10 @@ pub struct ToleranceReport {
     pub study: String,
     /// ocrtol version that produced it.
     pub tool_version: String,
+    /// Command line that produced it.
+    pub command_line: String,
+    /// Field name → unit of every number in this file.
+    pub units: super::Units,
     /// How σ* was found.
     pub method: TolMethod,
     /// Monte Carlo runs of the root search (search method only).
@@ -131,6 +135,9 @@ pub struct ToleranceReport {
     pub k_tolerance: f64,
     /// The tolerance to specify, ± k·σ* [mm].
     pub tolerance_mm: f64,
+    /// Population standard deviation of the offsets sampled at σ* [mm] (σ* for `normal`; see
+    /// README on what σ means for `truncated-normal` and `uniform`).
+    pub offset_std_at_sigma_star_mm: f64,
     /// Study key of the binding limit.
     pub active_limit: String,
     /// Every criterion just below σ*.
@@ -203,6 +210,41 @@ pub fn p_outside(errors: &ErrorSettings, k: f64) -> f64 {
         }
         Distribution::Uniform => (1.0 - k / t).max(0.0),
     }
+}
+
+/// Units of tolerance.json's fields.
+fn tolerance_units() -> super::Units {
+    let mut u = super::units(super::INDICATOR_UNITS);
+    u.extend(super::units(&[
+        ("search_evaluations", "-"),
+        ("seed", "-"),
+        ("samples", "-"),
+        ("confidence", "-"),
+        ("sigma_star_mm", "mm"),
+        ("k_tolerance", "-"),
+        ("tolerance_mm", "mm"),
+        ("offset_std_at_sigma_star_mm", "mm"),
+        ("limit", "-"),
+        ("failing", "-"),
+        ("estimate", "-"),
+        ("upper_bound", "-"),
+        ("p_support_outside_tolerance", "-"),
+        ("sigma_mm", "mm"),
+        ("direct_samples", "-"),
+        ("direct_runs", "-"),
+        ("direct_cap_mm", "mm"),
+        ("nominal_std_judged", "N"),
+        ("fitted_sigma_mm", "mm"),
+        ("sigma_ref", "m"),
+        ("coefficients", "as the fit's model: probit fits in probit units of u = ln(σ/sigma_ref); std quantile fits N, N/m, N/m²"),
+        ("rms_residual", "probit units (criteria) or N (std quantiles)"),
+        ("points", "-"),
+        ("iterations", "-"),
+        ("solve_time_s", "s"),
+        ("elapsed_s", "s"),
+        ("seconds", "s"),
+    ]));
+    u
 }
 
 const TOLERANCE: &str = "tolerance.json";
@@ -411,7 +453,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     ensure_writable_dir(&dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     remove_stale(&dir, &[TOLERANCE, THRESHOLDS, CURVES])?;
-    write_resolved_study(&dir, &study, &sim)?;
+    write_resolved_study(&dir, &study, Some(&sim))?;
     let criteria = Criteria::new(&study.limits);
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
@@ -477,7 +519,9 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         format_version: 1,
         model_hash: super::model_hash(&study),
         study: study.name.clone(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
+        tool_version: super::TOOL_VERSION.into(),
+        command_line: super::command_line(),
+        units: tolerance_units(),
         method: o.method,
         search_evaluations: evaluations,
         seed: study.errors.seed,
@@ -487,6 +531,12 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         sigma_star_mm: star.sigma_star * 1e3,
         k_tolerance: k,
         tolerance_mm: k * star.sigma_star * 1e3,
+        offset_std_at_sigma_star_mm: star.sigma_star
+            * 1e3
+            * crate::stats::sampling::draw_std(
+                study.errors.distribution,
+                study.errors.truncation_sigmas,
+            ),
         active_limit: star.criteria[star.active].criterion.key().into(),
         criteria: star
             .criteria

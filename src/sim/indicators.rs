@@ -33,6 +33,10 @@ pub struct Indicators {
     pub loss_time_fraction: f64,
     /// Whether contact is lost at any record from the start to the end of the window.
     pub loss_any: bool,
+    /// Position of the contact point at the first record without contact among those that
+    /// `loss_any` judges [m]; None when `loss_any` is false.
+    #[serde(default)]
+    pub first_loss_x_m: Option<f64>,
 }
 
 /// max, min, mean, population std of a slice.
@@ -77,6 +81,7 @@ impl Indicators {
             contact_loss: lost_fraction > 0.0,
             loss_time_fraction: lost_fraction,
             loss_any,
+            first_loss_x_m: None,
         }
     }
 
@@ -109,7 +114,32 @@ pub struct LossScope {
     pub any_from: usize,
 }
 
+/// Records that `loss_any` judges: from `scope.any_from` (or the window start, whichever is
+/// first, but never before `scope.law_from`) to the window end.
+fn any_range(window: &std::ops::Range<usize>, scope: LossScope) -> std::ops::Range<usize> {
+    scope
+        .any_from
+        .min(window.start)
+        .max(scope.law_from)
+        .min(window.end)..window.end
+}
+
+/// First record without contact (force ≤ 0) among those `loss_any` judges, if any.
+pub fn first_loss_record(
+    force: &[f64],
+    window: std::ops::Range<usize>,
+    scope: LossScope,
+) -> Option<usize> {
+    let any = any_range(&window, scope);
+    force[any.clone()]
+        .iter()
+        .position(|&f| f <= 0.0)
+        .map(|p| any.start + p)
+}
+
 /// Indicators from the raw force of records 0..=last (`force`) and its filtered version.
+/// `first_loss_x_m` stays None here (it needs the positions of the records: see
+/// [`Simulator::indicators`](crate::sim::Simulator::indicators)).
 pub fn from_series(
     force: &[f64],
     filtered: &[f64],
@@ -119,11 +149,7 @@ pub fn from_series(
     let w = &force[window.clone()];
     let counted = window.start.max(scope.law_from).min(window.end)..window.end;
     let lost = force[counted].iter().filter(|&&f| f <= 0.0).count();
-    let any = scope
-        .any_from
-        .min(window.start)
-        .max(scope.law_from)
-        .min(window.end)..window.end;
+    let any = any_range(&window, scope);
     Indicators::from_moments(
         moments(w),
         moments(&filtered[window.clone()]),
@@ -183,5 +209,16 @@ mod tests {
         let h = [0.0, 0.0, 6.0];
         let k = from_series(&h, &h, 0..3, ramp);
         assert!(k.contact_loss && k.loss_any);
+        // the first loss is the first record loss_any judges, and exists exactly with loss_any
+        assert_eq!(first_loss_record(&h, 0..3, ramp), Some(1));
+        assert_eq!(first_loss_record(&g, 1..3, ramp), None);
+        assert_eq!(first_loss_record(&f, 1..5, all), Some(0));
+        assert_eq!(first_loss_record(&f, 3..5, all), Some(0));
+        let late = LossScope {
+            law_from: 0,
+            any_from: 3,
+        };
+        assert_eq!(first_loss_record(&f, 4..5, late), None);
+        assert!(!from_series(&f, &f, 4..5, late).loss_any);
     }
 }

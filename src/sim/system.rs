@@ -242,22 +242,44 @@ impl Simulator {
 
     /// Window indicators of a raw force series of records 0..=steps, filtering it.
     pub fn indicators(&self, force: &[f64]) -> Indicators {
-        indicators::compute(
+        let mut i = indicators::compute(
             force,
             self.window_steps.clone(),
             self.loss_scope(),
             &self.filter,
-        )
+        );
+        i.first_loss_x_m = self.first_loss_x(force);
+        i
     }
 
     /// Window indicators of a raw force series and its filtered version.
     pub fn indicators_filtered(&self, force: &[f64], filtered: &[f64]) -> Indicators {
-        indicators::from_series(
+        let mut i = indicators::from_series(
             force,
             filtered,
             self.window_steps.clone(),
             self.loss_scope(),
-        )
+        );
+        i.first_loss_x_m = self.first_loss_x(force);
+        i
+    }
+
+    /// Contact-point position [m] of the first record without contact that `loss_any` judges.
+    fn first_loss_x(&self, force: &[f64]) -> Option<f64> {
+        indicators::first_loss_record(force, self.window_steps.clone(), self.loss_scope())
+            .map(|n| self.position(n))
+    }
+
+    /// Highest rail eigenfrequency kept by the modal solver [Hz] (None for the banded solver).
+    pub fn highest_mode_hz(&self) -> Option<f64> {
+        match &self.backend {
+            Backend::Modal(m) => m
+                .basis
+                .omega2
+                .last()
+                .map(|w2| w2.sqrt() / (2.0 * std::f64::consts::PI)),
+            Backend::Banded(_) => None,
+        }
     }
 
     /// Number of supports.

@@ -34,6 +34,22 @@ pub fn standard_draws(
         .collect()
 }
 
+/// Population standard deviation of the standardised draws z of `dist` with truncation bound /
+/// half-width `trunc` (analytic): the offsets δ = σ z have standard deviation σ times this.
+/// `normal`: 1; `truncated-normal` at ±T: √(1 − 2Tφ(T)/(2Φ(T) − 1)) (φ the normal density),
+/// 0.98658 at T = 3; `uniform` on ±T: T/√3, 1.7321 at T = 3.
+pub fn draw_std(dist: Distribution, trunc: f64) -> f64 {
+    match dist {
+        Distribution::Normal => 1.0,
+        Distribution::TruncatedNormal => {
+            let density = (-0.5 * trunc * trunc).exp() / (2.0 * std::f64::consts::PI).sqrt();
+            let inside = 1.0 - crate::stats::normal::two_sided_tail(trunc);
+            (1.0 - 2.0 * trunc * density / inside).sqrt()
+        }
+        Distribution::Uniform => trunc / 3f64.sqrt(),
+    }
+}
+
 /// Standardised draws z (one per free support, `nk`) of sample `i` under the study's error
 /// model `[errors]` (seed, distribution, truncation).
 pub fn sample_draws(errors: &crate::study::ErrorSettings, nk: usize, i: usize) -> Vec<f64> {
@@ -86,6 +102,32 @@ mod tests {
         let u = standard_draws(11, 0, 5000, Distribution::Uniform, 2.0);
         assert!(u.iter().all(|x| x.abs() <= 2.0));
         assert!(u.iter().any(|x| *x > 1.9) && u.iter().any(|x| *x < -1.9));
+    }
+
+    #[test]
+    fn draw_std_is_the_std_of_the_draws() {
+        // closed forms (scipy.stats.truncnorm(-3, 3).std() = 0.98657839…)
+        assert_eq!(draw_std(Distribution::Normal, 3.0), 1.0);
+        let t3 = draw_std(Distribution::TruncatedNormal, 3.0);
+        assert!((t3 - 0.986_578_39).abs() < 1e-8, "{t3}");
+        assert!((draw_std(Distribution::Uniform, 3.0) - 3f64.sqrt()).abs() < 1e-15);
+        // and the sampler: 200 000 draws each, the std's standard error is below 0.004
+        for (dist, t) in [
+            (Distribution::Normal, 3.0),
+            (Distribution::TruncatedNormal, 3.0),
+            (Distribution::TruncatedNormal, 1.0),
+            (Distribution::Uniform, 3.0),
+            (Distribution::Uniform, 0.5),
+        ] {
+            let z: Vec<f64> = (0..4000)
+                .flat_map(|i| standard_draws(5, i, 50, dist, t))
+                .collect();
+            let n = z.len() as f64;
+            let m = z.iter().sum::<f64>() / n;
+            let sd = (z.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n).sqrt();
+            let want = draw_std(dist, t);
+            assert!((sd / want - 1.0).abs() < 0.01, "{dist:?} {t}: {sd} vs {want}");
+        }
     }
 
     #[test]

@@ -51,6 +51,11 @@ pub struct Study {
     /// `[spans]`: layouts and operating parameters of a span study (read by `ocrtol spans`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spans: Option<SpansSettings>,
+    /// `[derived]`: the values ocrtol derived from the study, written into study.resolved.toml
+    /// for reading (start position, window, modes, version, command line). Accepted and ignored
+    /// when read back: they are derived afresh.
+    #[serde(skip_serializing)]
+    pub derived: Option<toml::Table>,
 }
 
 impl Default for Study {
@@ -70,6 +75,7 @@ impl Default for Study {
             errors: Default::default(),
             limits: Default::default(),
             spans: None,
+            derived: None,
         }
     }
 }
@@ -165,6 +171,15 @@ mod tests {
         s.validate().unwrap();
         let back = Study::from_toml(&s.to_toml()).unwrap();
         assert_eq!(back, s);
+    }
+
+    #[test]
+    fn derived_table_is_accepted_and_ignored() {
+        let s = Study::from_toml("[derived]\nx_start_m = 3.0\nmodal_modes = 7\n").unwrap();
+        assert!(s.derived.is_some());
+        s.validate().unwrap();
+        assert_eq!(s.model(), Study::default().model());
+        assert!(!s.to_toml().contains("derived"));
     }
 
     #[test]

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::affine::{AffineSurrogate, SampleMethod, SampleResult};
-use crate::stats::sampling::sample_draws;
+use crate::stats::sampling::{draw_std, sample_draws};
 use crate::stats::summary::{Distribution as Dist, clopper_pearson, describe};
 use crate::study::ErrorSettings;
 
@@ -26,6 +26,9 @@ pub enum Method {
 pub struct CaseResult {
     /// σ [mm].
     pub sigma_mm: f64,
+    /// Population standard deviation of the offset distribution sampled [mm]: σ times the
+    /// standard deviation of the standardised draws (1 for `normal`).
+    pub offset_std_mm: f64,
     /// One result per sample, ordered by sample id.
     pub samples: Vec<SampleResult>,
     /// Wall time of the case [s].
@@ -34,6 +37,16 @@ pub struct CaseResult {
 
 /// Samples evaluated together by one worker (one matrix product).
 const BATCH: usize = 64;
+
+/// Offsets [m] of the `nk` free supports that sample `i` applies at σ = `sigma_mm`: its
+/// standardised draws (stream (seed, i)) times σ. What [`run_case`] evaluates.
+pub fn sample_offsets(errors: &ErrorSettings, nk: usize, i: usize, sigma_mm: f64) -> Vec<f64> {
+    let sigma = sigma_mm * 1e-3;
+    sample_draws(errors, nk, i)
+        .iter()
+        .map(|v| v * sigma)
+        .collect()
+}
 
 /// Runs `n` samples at σ = `sigma_mm`. `progress` is called with the number of samples just
 /// finished (from worker threads).
@@ -47,13 +60,7 @@ pub fn run_case(
 ) -> CaseResult {
     let t0 = std::time::Instant::now();
     let nk = sur.free_supports();
-    let sigma = sigma_mm * 1e-3;
-    let draw = |i: usize| -> Vec<f64> {
-        sample_draws(errors, nk, i)
-            .iter()
-            .map(|v| v * sigma)
-            .collect()
-    };
+    let draw = |i: usize| -> Vec<f64> { sample_offsets(errors, nk, i, sigma_mm) };
     let ids: Vec<usize> = (0..n).collect();
     let samples: Vec<SampleResult> = ids
         .par_chunks(BATCH)
@@ -75,6 +82,7 @@ pub fn run_case(
         .collect();
     CaseResult {
         sigma_mm,
+        offset_std_mm: sigma_mm * draw_std(errors.distribution, errors.truncation_sigmas),
         samples,
         elapsed_s: t0.elapsed().as_secs_f64(),
     }
@@ -85,6 +93,9 @@ pub fn run_case(
 pub struct CaseSummary {
     /// σ [mm].
     pub sigma_mm: f64,
+    /// Population standard deviation of the offsets actually sampled [mm] (analytic, of the
+    /// distribution): σ for `normal`, less for `truncated-normal`, σ·T/√3 for `uniform`.
+    pub offset_std_mm: f64,
     /// Samples.
     pub samples: usize,
     /// Samples simulated directly.
@@ -125,6 +136,7 @@ pub fn summarize(case: &CaseResult, nominal_std: f64) -> CaseSummary {
     let any = s.iter().filter(|r| r.indicators.loss_any).count();
     CaseSummary {
         sigma_mm: case.sigma_mm,
+        offset_std_mm: case.offset_std_mm,
         samples: n,
         direct_samples: s
             .iter()

@@ -176,6 +176,7 @@ mod tests {
             contact_loss: lost,
             loss_time_fraction: if lost { 0.01 } else { 0.0 },
             loss_any: lost,
+            first_loss_x_m: None,
         }
     }
 

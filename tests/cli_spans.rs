@@ -179,6 +179,8 @@ fn one_and_two_threads_give_the_same_files() {
         ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }
+        common::assert_units_cover(&v, "spans --json");
+        assert!(v["command_line"].as_str().unwrap().contains("spans"));
         let layouts = v["layouts"].as_array().unwrap();
         assert_eq!(layouts.len(), 3);
         for l in layouts {

@@ -156,6 +156,13 @@ fn tolerance_json_and_files() {
         }
         assert!(c["upper_bound"].as_f64().unwrap() <= c["limit"].as_f64().unwrap());
     }
+    // issue 11: units map covering every number, tool version and command line recorded
+    common::assert_units_cover(&v, "tolerance --json");
+    assert_eq!(v["units"]["sigma_star_mm"], "mm");
+    assert_eq!(v["tool_version"], env!("CARGO_PKG_VERSION"));
+    assert!(v["command_line"].as_str().unwrap().contains("tolerance"));
+    // normal offsets: their standard deviation is σ
+    assert_eq!(v["offset_std_at_sigma_star_mm"], v["sigma_star_mm"]);
     let thr = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
     assert_eq!(thr.lines().count(), 401);
     assert!(thr.starts_with("sample,loss_mm,std_mm,affine_until_mm,method"));

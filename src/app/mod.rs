@@ -284,7 +284,9 @@ fn write_simulation(
         "# Support height offsets [mm] this simulation applied, one line per support from support \
          0 ({}),\n# in the format of --offsets-mm: `ocrtol simulate study.resolved.toml \
          --offsets-mm {OFFSETS}` reruns it.\n",
-        source.map_or("the nominal section: all zero".to_string(), |f| format!("read from {f}"))
+        source.map_or("the nominal section: all zero".to_string(), |f| format!(
+            "read from {f}"
+        ))
     );
     for v in offsets {
         let _ = writeln!(text, "{}", offset_mm(*v));

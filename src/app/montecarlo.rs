@@ -125,7 +125,8 @@ fn samples_csv(cases: &[CaseResult]) -> String {
                 d.contact_loss,
                 d.loss_any,
                 d.loss_time_fraction,
-                d.first_loss_x_m.map_or(String::new(), |x| format!("{x:.6}")),
+                d.first_loss_x_m
+                    .map_or(String::new(), |x| format!("{x:.6}")),
                 r.method.as_str()
             );
         }
@@ -167,6 +168,7 @@ const INPUTS: &str = "inputs.csv";
 fn summary_units() -> super::Units {
     let mut u = super::units(super::INDICATOR_UNITS);
     u.extend(super::units(&[
+        ("format_version", "-"),
         ("seed", "-"),
         ("truncation_sigmas", "σ"),
         ("free_supports", "-"),

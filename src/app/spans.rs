@@ -27,6 +27,7 @@ pub struct SpansOptions {
 /// Units of spans.json's fields (field name → unit).
 fn spans_units() -> super::Units {
     super::units(&[
+        ("format_version", "-"),
         ("seed", "-"),
         ("samples", "-"),
         ("regular_length_m", "m"),
@@ -50,6 +51,7 @@ fn spans_units() -> super::Units {
         ("direct_samples", "-"),
         ("distinct_layouts", "-"),
         ("grid_best", "-"),
+        ("fixed_counts", "-"),
         ("range", "the optimised parameter's unit"),
         ("bracket", "the optimised parameter's unit"),
         ("value", "the optimised parameter's unit"),

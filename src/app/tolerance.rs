@@ -216,6 +216,7 @@ pub fn p_outside(errors: &ErrorSettings, k: f64) -> f64 {
 fn tolerance_units() -> super::Units {
     let mut u = super::units(super::INDICATOR_UNITS);
     u.extend(super::units(&[
+        ("format_version", "-"),
         ("search_evaluations", "-"),
         ("seed", "-"),
         ("samples", "-"),

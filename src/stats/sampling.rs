@@ -126,7 +126,10 @@ mod tests {
             let m = z.iter().sum::<f64>() / n;
             let sd = (z.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n).sqrt();
             let want = draw_std(dist, t);
-            assert!((sd / want - 1.0).abs() < 0.01, "{dist:?} {t}: {sd} vs {want}");
+            assert!(
+                (sd / want - 1.0).abs() < 0.01,
+                "{dist:?} {t}: {sd} vs {want}"
+            );
         }
     }
 

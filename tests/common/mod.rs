@@ -24,3 +24,46 @@ pub fn run(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&o.stderr).into_owned(),
     )
 }
+
+/// Checks that the `units` map of a JSON result file names every number in it: each numeric
+/// value's key, or the key of an object or list holding it, must be a key of `units`.
+pub fn assert_units_cover(v: &serde_json::Value, file: &str) {
+    let units = v["units"]
+        .as_object()
+        .unwrap_or_else(|| panic!("{file}: no units map"));
+    fn walk(
+        v: &serde_json::Value,
+        path: &mut Vec<String>,
+        units: &serde_json::Map<String, serde_json::Value>,
+        file: &str,
+    ) {
+        match v {
+            serde_json::Value::Number(_) => {
+                assert!(
+                    path.iter().any(|k| units.contains_key(k)),
+                    "{file}: no unit for the number at {}",
+                    path.join("/")
+                );
+            }
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    if k == "units" && path.is_empty() {
+                        continue;
+                    }
+                    path.push(k.clone());
+                    walk(x, path, units, file);
+                    path.pop();
+                }
+            }
+            serde_json::Value::Array(a) => a.iter().for_each(|x| walk(x, path, units, file)),
+            _ => {}
+        }
+    }
+    walk(v, &mut Vec::new(), units, file);
+    for (k, u) in units {
+        assert!(
+            u.as_str().is_some_and(|s| !s.is_empty()),
+            "{file}: unit of {k} is not a text"
+        );
+    }
+}

@@ -136,7 +136,8 @@ fn a_layout_without_admissible_sigma_is_a_row() {
 fn strip_times(v: &mut serde_json::Value) {
     match v {
         serde_json::Value::Object(m) => {
-            for k in ["elapsed_s", "layouts_s", "refinement_s"] {
+            // the command lines differ by --threads and --out
+            for k in ["elapsed_s", "layouts_s", "refinement_s", "command_line"] {
                 m.remove(k);
             }
             m.values_mut().for_each(strip_times);

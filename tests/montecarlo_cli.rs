@@ -15,7 +15,8 @@ const STUDY: &str = concat!(
 fn strip_timings(v: &mut serde_json::Value) {
     match v {
         serde_json::Value::Object(m) => {
-            m.retain(|k, _| !k.ends_with("_s"));
+            // timings, and the command line (it differs by --threads and --out)
+            m.retain(|k, _| !k.ends_with("_s") && k != "command_line");
             m.values_mut().for_each(strip_timings);
         }
         serde_json::Value::Array(a) => a.iter_mut().for_each(strip_timings),

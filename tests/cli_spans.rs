@@ -137,7 +137,8 @@ fn a_layout_without_admissible_sigma_is_a_row() {
 fn strip_times(v: &mut serde_json::Value) {
     match v {
         serde_json::Value::Object(m) => {
-            for k in ["elapsed_s", "layouts_s", "refinement_s"] {
+            // the command lines differ by --threads and --out
+            for k in ["elapsed_s", "layouts_s", "refinement_s", "command_line"] {
                 m.remove(k);
             }
             m.values_mut().for_each(strip_times);
@@ -180,6 +181,8 @@ fn one_and_two_threads_give_the_same_files() {
         ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }
+        common::assert_units_cover(&v, "spans --json");
+        assert!(v["command_line"].as_str().unwrap().contains("spans"));
         let layouts = v["layouts"].as_array().unwrap();
         assert_eq!(layouts.len(), 4);
         for l in layouts {

@@ -11,6 +11,9 @@ pub struct Cli {
     /// What to run.
     #[command(subcommand)]
     pub command: Command,
+    /// No progress bars and no tables (files are still written, errors still printed).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
 }
 
 /// Monte Carlo method.
@@ -104,6 +107,18 @@ pub enum Command {
         /// Open report.html in the desktop's browser afterwards (xdg-open).
         #[arg(long)]
         open: bool,
+    },
+    /// Validate a study without running it: the resolved study with its derived values, the
+    /// number of time steps and an estimated run time of each command.
+    Check {
+        /// Study file (TOML).
+        study: PathBuf,
+    },
+    /// Print a shell completion script on stdout (e.g. `ocrtol completions bash >
+    /// ~/.local/share/bash-completion/completions/ocrtol`).
+    Completions {
+        /// Shell to complete for.
+        shell: clap_complete::Shell,
     },
     /// What-if span layouts and speeds: σ* of every layout of the study's `[spans]` table and
     /// the argmin-refined optimum.

@@ -1,4 +1,4 @@
-use clap::Parser;
+use clap::{CommandFactory, Parser};
 
 use ocrtol::app::montecarlo::{McOptions, montecarlo, summary_table};
 use ocrtol::app::spans::{SpansOptions, spans, spans_table};
@@ -22,8 +22,33 @@ fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
     Ok(())
 }
 
+/// The study file a command reads (errors about its keys name it).
+fn study_path(c: &Command) -> Option<&std::path::Path> {
+    match c {
+        Command::Simulate { study, .. }
+        | Command::Tolerance { study, .. }
+        | Command::Montecarlo { study, .. }
+        | Command::Spans { study, .. }
+        | Command::Check { study } => Some(study),
+        Command::Report { .. } | Command::Completions { .. } => None,
+    }
+}
+
 fn run(cli: Cli) -> Result<(), AppError> {
+    let quiet = cli.quiet;
     match cli.command {
+        Command::Check { study } => {
+            let s = app::load_study(&study)?;
+            let r = app::check::check(&s)?;
+            if !quiet {
+                print!("{}", app::check::check_text(&study, &r));
+            }
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            clap_complete::generate(shell, &mut Cli::command(), "ocrtol", &mut std::io::stdout());
+            Ok(())
+        }
         Command::Simulate {
             study,
             offsets_mm,
@@ -38,7 +63,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let r = app::simulate(&s, offsets, out.as_deref())?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
-            } else {
+            } else if !quiet {
                 print!("{}", app::indicator_table(&r));
                 if let Some(d) = out {
                     println!("wrote {}", d.display());
@@ -64,16 +89,16 @@ fn run(cli: Cli) -> Result<(), AppError> {
                     TolMethod::Search => app::tolerance::TolMethod::Search,
                 },
                 out,
-                progress: !json,
+                progress: !json && !quiet,
             };
             let (r, dir) = tolerance(&s, &opts)?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
-            } else {
+            } else if !quiet {
                 print!("{}", tolerance_table(&r));
                 println!("wrote {}", dir.display());
             }
-            report_unless(no_report, json, &dir)?;
+            report_unless(no_report, json || quiet, &dir)?;
             Ok(())
         }
         Command::Spans {
@@ -89,16 +114,16 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let opts = SpansOptions {
                 samples,
                 out,
-                progress: !json,
+                progress: !json && !quiet,
             };
             let (r, dir) = spans(&s, &opts)?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
-            } else {
+            } else if !quiet {
                 print!("{}", spans_table(&r));
                 println!("wrote {}", dir.display());
             }
-            report_unless(no_report, json, &dir)?;
+            report_unless(no_report, json || quiet, &dir)?;
             Ok(())
         }
         Command::Montecarlo {
@@ -121,7 +146,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                     Method::Direct => surrogate::Method::Direct,
                 },
                 out,
-                progress: !json,
+                progress: !json && !quiet,
             };
             let (summary, dir) = montecarlo(&s, &opts)?;
             if json {
@@ -129,21 +154,23 @@ fn run(cli: Cli) -> Result<(), AppError> {
                     "{}",
                     serde_json::to_string(&summary).expect("summary serialises")
                 );
-            } else {
+            } else if !quiet {
                 print!("{}", summary_table(&summary));
                 println!("wrote {}", dir.display());
             }
-            report_unless(no_report, json, &dir)?;
+            report_unless(no_report, json || quiet, &dir)?;
             Ok(())
         }
         Command::Report { dir, open } => {
             let rep = app::report::report(&dir)?;
-            println!(
-                "wrote {} and {} figures in {}",
-                rep.page.display(),
-                rep.figures.len(),
-                dir.display()
-            );
+            if !quiet {
+                println!(
+                    "wrote {} and {} figures in {}",
+                    rep.page.display(),
+                    rep.figures.len(),
+                    dir.display()
+                );
+            }
             if open {
                 let status = std::process::Command::new("xdg-open")
                     .arg(&rep.page)
@@ -161,10 +188,14 @@ fn run(cli: Cli) -> Result<(), AppError> {
 }
 
 /// The report at the end of a command that writes results, unless `--no-report`.
-fn report_unless(no_report: bool, json: bool, dir: &std::path::Path) -> Result<(), app::AppError> {
+fn report_unless(
+    no_report: bool,
+    silent: bool,
+    dir: &std::path::Path,
+) -> Result<(), app::AppError> {
     if !no_report {
         let rep = app::report::report(dir)?;
-        if !json {
+        if !silent {
             println!("report: {}", rep.page.display());
         }
     }
@@ -173,7 +204,12 @@ fn report_unless(no_report: bool, json: bool, dir: &std::path::Path) -> Result<(
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
+    let path = study_path(&cli.command).map(std::path::Path::to_path_buf);
+    let result = run(cli).map_err(|e| match &path {
+        Some(p) => e.in_file(p),
+        None => e,
+    });
+    match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

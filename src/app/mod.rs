@@ -1,6 +1,7 @@
 //! Orchestration: the only module that touches both files and physics. Reads study and offset
 //! files, runs the pure layers, writes results.
 
+pub mod check;
 pub mod montecarlo;
 pub mod report;
 mod section_files;
@@ -24,6 +25,10 @@ pub enum AppError {
     /// The user's input is wrong (study file, offsets file, options, output folder).
     #[error("{0}")]
     BadInput(String),
+    /// A key of the study file is wrong (found while building the model or the layouts);
+    /// [`in_file`](Self::in_file) names the file. Maps to exit code 2.
+    #[error("{0}")]
+    Study(String),
     /// Something failed while running (e.g. a disk filled up).
     #[error("{0}")]
     Failed(String),
@@ -36,22 +41,32 @@ impl AppError {
     /// Process exit code: 2 for bad input, 3 for no answer, 1 otherwise.
     pub fn exit_code(&self) -> i32 {
         match self {
-            AppError::BadInput(_) => 2,
+            AppError::BadInput(_) | AppError::Study(_) => 2,
             AppError::NoAnswer(_) => 3,
             AppError::Failed(_) => 1,
         }
     }
 }
 
+impl AppError {
+    /// Names the study file `path` in an error about one of its keys.
+    pub fn in_file(self, path: &Path) -> Self {
+        match self {
+            AppError::Study(m) => AppError::BadInput(format!("{}: {m}", path.display())),
+            e => e,
+        }
+    }
+}
+
 impl From<StudyError> for AppError {
     fn from(e: StudyError) -> Self {
-        AppError::BadInput(e.to_string())
+        AppError::Study(e.to_string())
     }
 }
 
 impl From<SimError> for AppError {
     fn from(e: SimError) -> Self {
-        AppError::BadInput(e.to_string())
+        AppError::Study(e.to_string())
     }
 }
 
@@ -131,7 +146,12 @@ pub fn simulate(
         Some((o, file)) => (o, Some(file)),
         None => (vec![0.0; sim.supports()], None),
     };
-    sim.check_offsets(&offsets)?;
+    sim.check_offsets(&offsets).map_err(|e| {
+        AppError::BadInput(match &source {
+            Some(f) => format!("{f}: {e}"),
+            None => e.to_string(),
+        })
+    })?;
     if let Some(dir) = out {
         ensure_writable_dir(dir)
             .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;

@@ -23,7 +23,19 @@ pub fn partial_name(path: &Path) -> PathBuf {
 }
 
 /// Creates `dir` (and parents) and checks that a file can be written in it.
+/// A file where the folder or one of its parents should be is named: "… is a file, not a
+/// folder".
 pub fn ensure_writable_dir(dir: &Path) -> std::io::Result<()> {
+    for p in dir.ancestors() {
+        if p.exists() && !p.is_dir() {
+            let what = if p == dir {
+                "is a file, not a folder".to_string()
+            } else {
+                format!("{} is a file, not a folder", p.display())
+            };
+            return Err(std::io::Error::new(std::io::ErrorKind::NotADirectory, what));
+        }
+    }
     std::fs::create_dir_all(dir)?;
     let probe = dir.join(".ocrtol-write-test");
     std::fs::write(&probe, b"")?;

@@ -207,8 +207,11 @@ fn pair<A, B>(
 impl Results {
     /// Reads `dir`. At least one of summary.json, tolerance.json and spans.json must be there.
     pub fn read(dir: &Path) -> Result<Self, InputError> {
+        if dir.exists() && !dir.is_dir() {
+            return Err(bad(dir, "is a file, not a folder"));
+        }
         if !dir.is_dir() {
-            return Err(bad(dir, "not a folder"));
+            return Err(bad(dir, "no such folder"));
         }
         let mc = pair(
             dir,

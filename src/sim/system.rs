@@ -273,6 +273,18 @@ impl Simulator {
         }
     }
 
+    /// Highest rail eigenfrequency kept by the modal solver [Hz] (None for the banded solver).
+    pub fn highest_mode_hz(&self) -> Option<f64> {
+        match &self.backend {
+            Backend::Modal(m) => m
+                .basis
+                .omega2
+                .last()
+                .map(|w2| w2.sqrt() / std::f64::consts::TAU),
+            Backend::Banded(_) => None,
+        }
+    }
+
     /// Time [s] of record `n`.
     pub fn time(&self, n: usize) -> f64 {
         self.dt * n as f64

@@ -6,11 +6,13 @@
 //! Setup: two 8 m spans (supports at 0, 8, 16 m; the middle one free), window 4–12 m, start at
 //! x = 0, otherwise docs/model.md defaults; A and B found by bisection of the *direct* nonlinear model
 //! over the offset (independent of the surrogate); p_loss_max = 0.05 at 95 % confidence; 4 000
-//! samples. The head here loses contact outside the window (near the ends) before it does in the
-//! window for every sample, so this case checks the direct resolution of thresholds (the closed
-//! forms of the exact path are checked by `surrogate_first_touch_equals_direct` and
-//! `tolerance_exact_search_and_brute_force`).
-//! Goal: ten directly resolved thresholds are bracketed by direct runs at 0.99·σᵢ and 1.01·σᵢ;
+//! samples. The head here loses contact outside the window (near the ends) before it does in
+//! the window for every sample. With the limits judging the raw force a touch after the window
+//! lies in the window's future, so the samples touching there first keep exact (affine)
+//! thresholds (1 939 of them); with the filtered force judged such a touch moves the window
+//! indicators, and the thresholds are resolved by direct simulation (3 632 samples). Both run.
+//! Goal: ten thresholds of the expected method (exact for raw, direct for filtered) are
+//! bracketed by direct runs at 0.99·σᵢ and 1.01·σᵢ;
 //! the tool's σ* lies below the exact σ (it certifies an upper bound) and its true loss
 //! probability P(σ*) lies within 4 standard errors √(p(1−p)/N) below p_loss_max (the one-sided
 //! 95 % bound sits about 1.645 standard errors above the estimate; 4 leaves room for the sampling
@@ -18,7 +20,7 @@
 
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::normal::phi;
-use ocrtol::study::{ErrorSettings, LimitSettings};
+use ocrtol::study::{ErrorSettings, JudgedIndicators, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
 use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_star};
 
@@ -63,60 +65,66 @@ fn single_support_loss_probability_closed_form() {
 
     let sur = AffineSurrogate::build(&sim);
     let nominal = sim.indicators(&sim.simulate_offsets(&[0.0; 3]).force);
-    let criteria = Criteria::new(&LimitSettings {
-        p_loss_max: p,
-        ..Default::default()
-    });
     let errors = ErrorSettings {
         samples: 4000,
         ..Default::default()
     };
-    let (star, thr) = exact_sigma_star(
-        &sur,
-        &criteria,
-        &errors,
-        &nominal,
-        Resolve::EveryLimit,
-        &Silent,
-    )
-    .unwrap();
-    let direct = thr
-        .samples
-        .iter()
-        .filter(|s| s.method == ThresholdMethod::Direct)
-        .count();
     let n = errors.samples as f64;
     let se = (p * (1.0 - p) / n).sqrt();
-    let p_star = p_of(star.sigma_star);
-    eprintln!(
-        "A = {:.3} mm, B = {:.3} mm; exact σ = {:.4} mm; tool σ* = {:.4} mm with true P = {:.5} \
-         (limit {p}, standard error {se:.5}); {direct} samples resolved directly",
-        a_up * 1e3,
-        b_down * 1e3,
-        sigma_exact * 1e3,
-        star.sigma_star * 1e3,
-        p_star
-    );
-    assert!(star.sigma_star < sigma_exact);
-    // the directly resolved thresholds themselves: direct runs at 0.99·σᵢ and 1.01·σᵢ fall on
-    // either side (no window loss / window loss), for the first 10 finite ones
     let nk = sur.free_supports();
-    let mut bracketed = 0;
-    for (i, t) in thr.samples.iter().enumerate() {
-        let si = t.sigma[0];
-        if t.method != ThresholdMethod::Direct || !si.is_finite() {
-            continue;
-        }
-        let z = ocrtol::tolerance::thresholds::draws(&errors, nk, i)[0];
-        assert!(
-            !loses(0.99 * si * z) && loses(1.01 * si * z),
-            "sample {i}: σᵢ = {si}"
+    for judged in [JudgedIndicators::Raw, JudgedIndicators::Filtered] {
+        let criteria = Criteria::new(&LimitSettings {
+            p_loss_max: p,
+            indicators: judged,
+            ..Default::default()
+        });
+        let (star, thr) = exact_sigma_star(
+            &sur,
+            &criteria,
+            &errors,
+            &nominal,
+            Resolve::EveryLimit,
+            &Silent,
+        )
+        .unwrap();
+        let want = match judged {
+            JudgedIndicators::Raw => ThresholdMethod::Exact,
+            JudgedIndicators::Filtered => ThresholdMethod::Direct,
+        };
+        let resolved = thr.samples.iter().filter(|s| s.method == want).count();
+        let p_star = p_of(star.sigma_star);
+        eprintln!(
+            "{judged:?}: A = {:.3} mm, B = {:.3} mm; exact σ = {:.4} mm; tool σ* = {:.4} mm with \
+             true P = {:.5} (limit {p}, standard error {se:.5}); {resolved} samples {want:?}",
+            a_up * 1e3,
+            b_down * 1e3,
+            sigma_exact * 1e3,
+            star.sigma_star * 1e3,
+            p_star
         );
-        bracketed += 1;
-        if bracketed == 10 {
-            break;
+        assert!(star.sigma_star < sigma_exact);
+        // the thresholds themselves: direct runs at 0.99·σᵢ and 1.01·σᵢ fall on either side
+        // (no window loss / window loss), for the first 10 finite ones of the expected method
+        let mut bracketed = 0;
+        for (i, t) in thr.samples.iter().enumerate() {
+            let si = t.sigma[0];
+            if t.method != want || !si.is_finite() {
+                continue;
+            }
+            let z = ocrtol::tolerance::thresholds::draws(&errors, nk, i)[0];
+            assert!(
+                !loses(0.99 * si * z) && loses(1.01 * si * z),
+                "{judged:?}, sample {i}: σᵢ = {si}"
+            );
+            bracketed += 1;
+            if bracketed == 10 {
+                break;
+            }
         }
+        assert_eq!(bracketed, 10, "{judged:?}");
+        assert!(
+            p_star > p - 4.0 * se && p_star < p,
+            "{judged:?}: P(σ*) = {p_star}"
+        );
     }
-    assert_eq!(bracketed, 10);
-    assert!(p_star > p - 4.0 * se && p_star < p, "P(σ*) = {p_star}");
 }

@@ -50,6 +50,8 @@ fn spans_units() -> super::Units {
         ("tolerance_mm", "mm"),
         ("direct_samples", "-"),
         ("distinct_layouts", "-"),
+        ("shared_elements", "-"),
+        ("shared_filters", "-"),
         ("grid_best", "-"),
         ("fixed_counts", "-"),
         ("range", "the optimised parameter's unit"),

@@ -242,6 +242,19 @@ impl<'a> AffineSurrogate<'a> {
     /// matrix product g·[δ₁ … δ_B], row by row while the window statistics are accumulated, so
     /// no full series is stored for samples that keep contact.
     pub fn evaluate_batch(&self, ds: &[Vec<f64>]) -> Vec<SampleResult> {
+        self.evaluate_batch_in(ds, 1)
+    }
+
+    /// [`evaluate_batch`](Self::evaluate_batch) with the samples that need direct simulation run
+    /// as lanes of shared runs, up to `lanes` per run (grouped by the stored state they resume
+    /// from; each group resumes from the earliest of its members' states, where every member
+    /// still follows its prediction). Lanes do not interact: a lane's indicators differ from
+    /// its own run's only by round-off (the start state is combined at another record).
+    pub fn evaluate_lanes(&self, ds: &[Vec<f64>], lanes: usize) -> Vec<SampleResult> {
+        self.evaluate_batch_in(ds, lanes.max(1))
+    }
+
+    fn evaluate_batch_in(&self, ds: &[Vec<f64>], lanes: usize) -> Vec<SampleResult> {
         let nb = ds.len();
         let nk = self.free.len();
         let mut batch = Batch::new(ds, nk);
@@ -280,6 +293,9 @@ impl<'a> AffineSurrogate<'a> {
                 }
             },
         );
+        if lanes > 1 {
+            return self.assemble_lanes(ds, &raw, &filt, shift, fshift, &first_loss, lanes);
+        }
         let mut work = Vec::new();
         (0..nb)
             .map(|b| {
@@ -312,6 +328,115 @@ impl<'a> AffineSurrogate<'a> {
             off[s] = d[k];
         }
         off
+    }
+
+    /// Results of a scanned batch, the direct samples run `lanes` at a time.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble_lanes(
+        &self,
+        ds: &[Vec<f64>],
+        raw: &[Moments],
+        filt: &[Moments],
+        shift: f64,
+        fshift: f64,
+        first_loss: &[usize],
+        lanes: usize,
+    ) -> Vec<SampleResult> {
+        let mut out: Vec<Option<SampleResult>> = (0..ds.len())
+            .map(|b| {
+                (first_loss[b] == usize::MAX).then(|| SampleResult {
+                    indicators: Indicators::from_moments(
+                        raw[b].finish(shift),
+                        filt[b].finish(fshift),
+                        0.0,
+                        false,
+                    ),
+                    method: SampleMethod::Surrogate,
+                })
+            })
+            .collect();
+        // the direct samples by the stored state they resume from (none: from the start)
+        let resume = |b: usize| self.snapshots.iter().rposition(|s| s.step < first_loss[b]);
+        let mut direct: Vec<usize> = (0..ds.len())
+            .filter(|&b| first_loss[b] != usize::MAX)
+            .collect();
+        direct.sort_by_key(|&b| (resume(b), b));
+        for group in direct.chunks(lanes) {
+            let from = group.iter().map(|&b| resume(b)).min().flatten();
+            let ind = self.direct_lanes(group.iter().map(|&b| ds[b].as_slice()), from);
+            for (&b, i) in group.iter().zip(ind) {
+                out[b] = Some(SampleResult {
+                    indicators: i,
+                    method: SampleMethod::Direct,
+                });
+            }
+        }
+        out.into_iter()
+            .map(|r| r.expect("every sample assembled"))
+            .collect()
+    }
+
+    /// Direct simulation of several samples as lanes of one run, resumed from stored state
+    /// `from` (None: from the start), at or before every sample's first predicted loss.
+    fn direct_lanes<'d>(
+        &self,
+        ds: impl Iterator<Item = &'d [f64]>,
+        from: Option<usize>,
+    ) -> Vec<Indicators> {
+        let sim = self.sim;
+        let ds: Vec<&[f64]> = ds.collect();
+        let r = ds.len();
+        let ndof = sim.rail.ndof();
+        let mut profile = vec![0.0; ndof * r];
+        for (l, d) in ds.iter().enumerate() {
+            let p = sim.static_rail(&self.full_offsets(d));
+            for i in 0..ndof {
+                profile[i * r + l] = p[i];
+            }
+        }
+        // the stored state of each lane, interleaved to the layout [k][lane]
+        let start = from.map(|k| {
+            let s = &self.snapshots[k];
+            let one: Vec<Snapshot> = ds
+                .iter()
+                .map(|d| {
+                    let mut w = Vec::with_capacity(1 + d.len());
+                    w.push(1.0);
+                    w.extend_from_slice(d);
+                    s.combine(&w)
+                })
+                .collect();
+            let len = one[0].data.len();
+            let mut data = vec![0.0; len * r];
+            for (l, o) in one.iter().enumerate() {
+                for i in 0..len {
+                    data[i * r + l] = o.data[i];
+                }
+            }
+            Snapshot {
+                step: s.step,
+                lanes: r,
+                data,
+            }
+        });
+        let (trace, _) = sim.run_lanes(&LaneInputs {
+            profile: &profile,
+            uplift: &vec![1.0; r],
+            law: ContactLaw::Penalty,
+            from: start.as_ref(),
+            snapshot_every: 0,
+            last: self.relevant.saturating_sub(1).min(sim.steps),
+        });
+        let mut work = vec![0.0; self.records];
+        ds.iter()
+            .enumerate()
+            .map(|(l, d)| {
+                self.predict(d, &mut work);
+                let f = trace.force_of(l);
+                work[trace.first..trace.first + f.len()].copy_from_slice(&f);
+                sim.indicators(&work)
+            })
+            .collect()
     }
 
     fn direct_from(&self, d: &[f64], first_loss: usize, predicted: &mut [f64]) -> Indicators {

@@ -37,7 +37,7 @@ impl Along<'_> {
         if let Some((_, ind)) = self.seen.borrow().iter().find(|(s, _)| *s == sigma) {
             return *ind;
         }
-        let d: Vec<f64> = self.z.iter().map(|v| v * sigma).collect();
+        let d = offsets_at(self.z, sigma);
         let r = self.sur.evaluate(&d);
         if r.method == SampleMethod::Direct {
             *self.runs.borrow_mut() += 1;
@@ -63,23 +63,41 @@ impl CostFunction for MarginOf<'_> {
     }
 }
 
+/// The two probes of (lo, cap] [m]: its middle and its end.
+pub(crate) fn probe_sigmas(lo: f64, cap: f64) -> [f64; 2] {
+    [0.5 * (lo + cap), cap]
+}
+
+/// The offsets σ·z [m] of the sample with standardised draws `z` at σ [m].
+pub(crate) fn offsets_at(z: &[f64], sigma: f64) -> Vec<f64> {
+    z.iter().map(|v| v * sigma).collect()
+}
+
 /// Resolves the thresholds `sigma` [m] (order of `criteria.list`) of the sample with standardised
 /// draws `z` that lie above `lo` [m], its first outside touch, up to `cap` [m] (> `lo`), to
-/// within `tol` [m]. Thresholds at or below `lo` are exact already and kept. Returns the
-/// direct simulations run.
+/// within `tol` [m]. Thresholds at or below `lo` are exact already and kept. `probes` are the
+/// indicators at [`probe_sigmas`] when already simulated (as lanes of a shared run). Returns
+/// the direct simulations run here.
 pub(crate) fn resolve_sample(
     sur: &AffineSurrogate,
     criteria: &Criteria,
     z: &[f64],
-    lo: f64,
-    cap: f64,
+    (lo, cap): (f64, f64),
     tol: f64,
+    probes: Option<[Indicators; 2]>,
     sigma: &mut [f64],
 ) -> usize {
+    let seen = match probes {
+        Some([a, b]) => {
+            let [m, c] = probe_sigmas(lo, cap);
+            vec![(m, a), (c, b)]
+        }
+        None => Vec::new(),
+    };
     let along = Along {
         sur,
         z,
-        seen: RefCell::new(Vec::new()),
+        seen: RefCell::new(seen),
         runs: RefCell::new(0),
     };
     // just below the touch the prediction is exact (no direct run) and passes every criterion
@@ -91,7 +109,7 @@ pub(crate) fn resolve_sample(
         }
         let crit = criteria.list[c].0;
         // probes at the middle and the end of (lo, cap]: the first failing one closes the bracket
-        let mid = 0.5 * (lo + cap);
+        let [mid, cap] = probe_sigmas(lo, cap);
         let (a, b) = if criteria.fails(crit, &along.at(mid)) {
             (below, mid)
         } else if criteria.fails(crit, &along.at(cap)) {

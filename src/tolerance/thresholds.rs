@@ -15,10 +15,10 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::direct_threshold::resolve_sample;
+use super::direct_threshold::{offsets_at, probe_sigmas, resolve_sample};
 use super::limits::{Criteria, Criterion};
 use crate::study::ErrorSettings;
-use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, Touches};
+use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, SampleMethod, Touches};
 
 /// How a sample's thresholds were obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -158,6 +158,12 @@ const BATCH: usize = 64;
 /// reported).
 const DIRECT_TOL: f64 = 1e-6;
 
+/// Samples whose probes are simulated together, and lanes per shared run (a group of samples
+/// resumes from the earliest stored state of its members: more lanes share more work per step
+/// but start earlier).
+const PROBE_CHUNK: usize = 32;
+const PROBE_LANES: usize = 8;
+
 /// Standardised draws z of sample `i` of the study's error model.
 pub use crate::stats::sampling::sample_draws as draws;
 
@@ -235,23 +241,44 @@ pub fn resolve_direct(
         .filter(|(_, s)| s.needs_direct() && s.affine_until < cap)
         .map(|(i, _)| i)
         .collect();
+    // Both probes of every sample first, as lanes of shared runs (fixed chunks of the sample
+    // list, so the runs do not depend on the thread count); then the root searches one by one.
     let resolved: Vec<(usize, Vec<f64>, usize)> = todo
-        .par_iter()
-        .map(|&i| {
-            let z = draws(errors, nk, i);
-            let s = &thr.samples[i];
-            let mut sigma = s.sigma.clone();
-            let runs = resolve_sample(
-                sur,
-                criteria,
-                &z,
-                s.affine_until,
-                cap,
-                DIRECT_TOL,
-                &mut sigma,
-            );
-            progress(1);
-            (i, sigma, runs)
+        .par_chunks(PROBE_CHUNK)
+        .flat_map_iter(|chunk| {
+            let zs: Vec<Vec<f64>> = chunk.iter().map(|&i| draws(errors, nk, i)).collect();
+            let ds: Vec<Vec<f64>> = chunk
+                .iter()
+                .zip(&zs)
+                .flat_map(|(&i, z)| {
+                    probe_sigmas(thr.samples[i].affine_until, cap).map(|s| offsets_at(z, s))
+                })
+                .collect();
+            let probed = sur.evaluate_lanes(&ds, PROBE_LANES);
+            chunk
+                .iter()
+                .zip(&zs)
+                .zip(probed.chunks_exact(2))
+                .map(|((&i, z), p)| {
+                    let s = &thr.samples[i];
+                    let mut sigma = s.sigma.clone();
+                    let probe_runs = p
+                        .iter()
+                        .filter(|r| r.method == SampleMethod::Direct)
+                        .count();
+                    let runs = resolve_sample(
+                        sur,
+                        criteria,
+                        z,
+                        (s.affine_until, cap),
+                        DIRECT_TOL,
+                        Some([p[0].indicators, p[1].indicators]),
+                        &mut sigma,
+                    );
+                    progress(1);
+                    (i, sigma, probe_runs + runs)
+                })
+                .collect::<Vec<_>>()
         })
         .collect();
     thr.direct_samples = resolved.len();

@@ -265,3 +265,41 @@ fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
     );
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Regression (issue 8 review): a layout whose model cannot be built (a 40 m span: its slowest
+/// rail mode fails the modal basis's accuracy check) failed without saying which layout.
+#[test]
+fn a_layout_that_cannot_be_built_is_named() {
+    let (d, study) = study_with("forty", "[spans]\nspan_m = [8.0, 40.0]");
+    let (code, _, stderr) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "20",
+        "--no-report",
+        "--out",
+        d.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("layout span_m = 40 m, speed_kmh = 130 km/h (spans.span_m)"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Regression (issue 8 review): a bad value given in `spans.parameters` or `spans.cases` was
+/// named by its study key only, not by the `[spans]` key it was written under.
+#[test]
+fn bad_values_are_named_by_their_spans_key() {
+    bad(
+        "param",
+        "[spans]\nspan_m = [8.0]\nparameters = { \"damping.beta_s\" = [-1.0] }",
+        &["spans.parameters.\"damping.beta_s\"", "-1"],
+    );
+    bad(
+        "case",
+        "[spans]\nspan_m = [8.0]\ncases = [{ \"damping.beta_s\" = -1.0 }]",
+        &["spans.cases[0].\"damping.beta_s\"", "-1"],
+    );
+}

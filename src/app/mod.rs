@@ -67,7 +67,11 @@ impl From<StudyError> for AppError {
 
 impl From<SimError> for AppError {
     fn from(e: SimError) -> Self {
-        AppError::Study(e.to_string())
+        if e.is_numerical() {
+            AppError::Failed(e.to_string())
+        } else {
+            AppError::Study(e.to_string())
+        }
     }
 }
 

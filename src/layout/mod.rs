@@ -176,7 +176,10 @@ pub fn run(base: &Study, progress: &dyn Progress) -> Result<SpanStudy, SimError>
     let outcomes: Vec<Outcome> = distinct
         .par_iter()
         .map(|&i| {
-            let r = evaluate_with(&studies[i].0, &parts);
+            let r = evaluate_with(&studies[i].0, &parts).map_err(|e| SimError::Layout {
+                layout: list[i].describe(),
+                source: Box::new(e),
+            });
             progress.inc(1);
             r
         })
@@ -359,7 +362,10 @@ fn refine(
                 .and_then(|(s, layout)| {
                     let outcome = match known.get(&s.to_toml()) {
                         Some(o) => o.clone(),
-                        None => evaluate_with(&s, parts)?,
+                        None => evaluate_with(&s, parts).map_err(|e| SimError::Layout {
+                            layout: case.describe(),
+                            source: Box::new(e),
+                        })?,
                     };
                     Ok(Row {
                         case,
@@ -374,8 +380,9 @@ fn refine(
             progress.inc(1);
             c
         };
-        let m = minimise_from(&f, lo, hi, bx, o.method, o.tolerance, o.max_evaluations)
-            .map_err(|e| invalid("spans.optimise", "", &format!("argmin failed: {e}")))?;
+        let m = minimise_from(&f, lo, hi, bx, o.method, o.tolerance, o.max_evaluations).map_err(
+            |e| SimError::Numerical(format!("spans.optimise: argmin's minimiser failed: {e}")),
+        )?;
         progress.finish();
         let rows = rows.into_inner().expect("rows");
         let n = rows.len();

@@ -47,6 +47,18 @@ pub struct Case {
 }
 
 impl Case {
+    /// The case in words for messages: `span_m = 8 m, speed_kmh = 130 km/h, key = v (origin)`.
+    pub fn describe(&self) -> String {
+        let mut s = format!(
+            "span_m = {} m, speed_kmh = {} km/h",
+            self.span_m, self.speed_kmh
+        );
+        for (k, v) in &self.set {
+            s.push_str(&format!(", {k} = {v}"));
+        }
+        format!("{s} ({})", self.origin)
+    }
+
     /// Whether the case is a grid point (not one of `spans.cases`).
     pub fn is_grid(&self) -> bool {
         self.origin == "spans.span_m"
@@ -231,6 +243,38 @@ fn set_path(doc: &mut toml::Value, path: &str, v: f64, key: &str) -> Result<(), 
     Ok(())
 }
 
+/// A study error of a generated layout, named by where its value comes from: a key the case
+/// sets is named as written in `[spans]`, the speed as `spans.speed_kmh` (or the case's), any
+/// other key keeps its name and says which layout it belongs to.
+fn from_case(m: ModelError, case: &Case) -> ModelError {
+    let ModelError::Invalid { key, value, why } = m else {
+        return m;
+    };
+    let src = |k: &str| {
+        if case.is_grid() {
+            format!("spans.parameters.\"{k}\"")
+        } else {
+            format!("{}.\"{k}\"", case.origin)
+        }
+    };
+    let key = if case.set.iter().any(|(k, _)| *k == key) {
+        src(&key)
+    } else if key == "run.speed_kmh" {
+        if case.is_grid() {
+            "spans.speed_kmh".into()
+        } else {
+            format!("{}.speed_kmh", case.origin)
+        }
+    } else {
+        return ModelError::Invalid {
+            key,
+            value,
+            why: format!("{why} (in the layout {})", case.describe()),
+        };
+    };
+    ModelError::Invalid { key, value, why }
+}
+
 /// The study of one case: `base` with the case's keys set and the section, window, start and
 /// speed of the layout rule. Errors name the `[spans]` key the case comes from.
 pub fn layout_study(
@@ -327,13 +371,27 @@ pub fn layout_study(
     study.run.x_start_m = None;
     study.run.speed_kmh = case.speed_kmh;
     study.validate().map_err(|e| match e {
-        crate::study::StudyError::Invalid(m) => m,
+        crate::study::StudyError::Invalid(m) => from_case(m, case),
         crate::study::StudyError::Parse(s) => invalid(&case.origin, "", &s),
     })?;
-    let section = Section::new(&study.section)?;
-    let window = study.window.resolve(&section.support_x)?;
+    let section = Section::new(&study.section).map_err(|m| from_case(m, case))?;
+    let window = study
+        .window
+        .resolve(&section.support_x)
+        .map_err(|m| from_case(m, case))?;
     // the window must be the central regular spans: (N + 2e − W) / 2 from the start
-    debug_assert_eq!(section.support_x[ends + (n - w) / 2], window.0);
+    if section.support_x[ends + (n - w) / 2] != window.0 {
+        return Err(invalid(
+            &key,
+            l,
+            &format!(
+                "the generated window starts at {} m, not at the central regular spans ({} m): \
+                 the layout rule is broken (a bug: please report it)",
+                window.0,
+                section.support_x[ends + (n - w) / 2]
+            ),
+        ));
+    }
     let layout = Layout {
         span_m: l,
         regular_spans: n,

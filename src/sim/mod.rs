@@ -39,4 +39,27 @@ pub enum SimError {
         /// The legal range.
         why: String,
     },
+    /// A numerical method failed on valid input (e.g. argmin's minimiser): exit code 1.
+    #[error("{0}")]
+    Numerical(String),
+    /// A layout of a span study could not be built or run: which one, and why.
+    #[error("layout {layout}: {source}")]
+    Layout {
+        /// The layout's parameters and where it comes from, e.g.
+        /// `span_m = 40 m, speed_kmh = 130 km/h (spans.span_m)`.
+        layout: String,
+        /// Why.
+        source: Box<SimError>,
+    },
+}
+
+impl SimError {
+    /// Whether a numerical method failed (not the input).
+    pub fn is_numerical(&self) -> bool {
+        match self {
+            SimError::Numerical(_) => true,
+            SimError::Layout { source, .. } => source.is_numerical(),
+            _ => false,
+        }
+    }
 }

@@ -70,6 +70,9 @@ pub enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Replace the finished result of a different study in the output folder.
+        #[arg(long)]
+        force: bool,
         /// Do not write the figures and report.html at the end.
         #[arg(long)]
         no_report: bool,
@@ -99,6 +102,13 @@ pub enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Replace the finished result of a different study in the output folder.
+        #[arg(long)]
+        force: bool,
+        /// Continue an interrupted run of the same resolved study from its finished σ cases
+        /// (with --force: start afresh when it cannot).
+        #[arg(long)]
+        resume: bool,
         /// Do not write the figures and report.html at the end.
         #[arg(long)]
         no_report: bool,
@@ -140,6 +150,9 @@ pub enum Command {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Replace the finished result of a different study in the output folder.
+        #[arg(long)]
+        force: bool,
         /// Do not write the figures and report.html at the end.
         #[arg(long)]
         no_report: bool,

@@ -78,11 +78,13 @@ fn run(cli: Cli) -> Result<(), AppError> {
             out,
             json,
             threads,
+            force,
             no_report,
         } => {
             set_threads(threads)?;
             let s = app::load_study(&study)?;
             let opts = TolOptions {
+                force,
                 samples,
                 method: match method {
                     TolMethod::Exact => app::tolerance::TolMethod::Exact,
@@ -107,11 +109,13 @@ fn run(cli: Cli) -> Result<(), AppError> {
             out,
             json,
             threads,
+            force,
             no_report,
         } => {
             set_threads(threads)?;
             let s = app::load_study(&study)?;
             let opts = SpansOptions {
+                force,
                 samples,
                 out,
                 progress: !json && !quiet,
@@ -135,11 +139,15 @@ fn run(cli: Cli) -> Result<(), AppError> {
             inputs,
             json,
             threads,
+            force,
+            resume,
             no_report,
         } => {
             set_threads(threads)?;
             let s = app::load_study(&study)?;
             let opts = McOptions {
+                force,
+                resume,
                 samples,
                 sigma_mm,
                 method: match method {

@@ -76,6 +76,7 @@ fn generated_8m_layout_is_the_paper_section_with_its_sigma_star() {
             method: TolMethod::Exact,
             out: Some(d.clone()),
             progress: false,
+            force: false,
         },
     )
     .unwrap();

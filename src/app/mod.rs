@@ -2,8 +2,10 @@
 //! files, runs the pure layers, writes results.
 
 pub mod check;
+pub mod finite;
 pub mod montecarlo;
 pub mod report;
+pub mod run_dir;
 mod section_files;
 pub mod spans;
 pub mod tolerance;
@@ -159,10 +161,14 @@ pub fn simulate(
             None => e.to_string(),
         })
     })?;
-    if let Some(dir) = out {
-        ensure_writable_dir(dir)
-            .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-    }
+    let _lock = match out {
+        Some(dir) => {
+            ensure_writable_dir(dir)
+                .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
+            Some(run_dir::lock(dir)?)
+        }
+        None => None,
+    };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let trace = sim.simulate_offsets(&offsets);
@@ -190,6 +196,7 @@ pub fn simulate(
         modes: sim.modes(),
         window_m: sim.window,
     };
+    finite::check("the indicators", &report)?;
     if let Some(dir) = out {
         write_simulation(
             dir,
@@ -314,8 +321,7 @@ fn write_simulation(
     let p = dir.join(OFFSETS);
     write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
     let p = dir.join("indicators.json");
-    let json = serde_json::to_string_pretty(report).expect("report serialises");
-    write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))?;
+    write_json(&p, report)?;
     Ok(())
 }
 
@@ -513,11 +519,7 @@ pub(crate) fn write_resolved_study(
     study: &Study,
     sim: Option<&Simulator>,
 ) -> Result<(), AppError> {
-    let mut study = study.clone();
-    if let Some(sim) = sim {
-        study.run.x_start_m = Some(sim.x_start);
-        study.run.run_in_m = Some(sim.run_in);
-    }
+    let study = resolved(study, sim);
     let p = dir.join("study.resolved.toml");
     let header = format!(
         "# Study {} fully resolved by ocrtol {} (every default written out).\n# Command: {}\n",
@@ -529,18 +531,45 @@ pub(crate) fn write_resolved_study(
     write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))
 }
 
+/// The study as study.resolved.toml writes it: the start position and run-in that `sim`
+/// derived written out.
+fn resolved(study: &Study, sim: Option<&Simulator>) -> Study {
+    let mut study = study.clone();
+    if let Some(sim) = sim {
+        study.run.x_start_m = Some(sim.x_start);
+        study.run.run_in_m = Some(sim.run_in);
+    }
+    study
+}
+
+/// A fingerprint of the whole resolved study (every table, defaults and derived start written
+/// out, options such as `--samples` applied; not the `[derived]` table, not the command line):
+/// FNV-1a (64 bit) of the TOML that study.resolved.toml holds, as 16 hex digits. Result files
+/// carry it as `study_hash`: a run refuses to replace the finished result of a different one,
+/// and `--resume` continues only a run of the same one.
+pub(crate) fn study_hash(study: &Study, sim: Option<&Simulator>) -> String {
+    run_dir::fnv_hex(&resolved(study, sim).to_toml())
+}
+
+/// Writes `value` as pretty JSON to `path` (atomically) after checking that it holds no NaN or
+/// infinite number (exit code 1 naming the field otherwise).
+pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), AppError> {
+    let name = path
+        .file_name()
+        .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    finite::check(&name, value)?;
+    let json = serde_json::to_string_pretty(value)
+        .map_err(|e| AppError::Failed(format!("cannot serialise {name}: {e}")))?;
+    write_atomic(path, json.as_bytes()).map_err(io_fail(path))
+}
+
 /// A fingerprint of the physics of a study (every table a simulation depends on, defaults and
 /// derived start written out; not the name, the errors or the limits): FNV-1a (64 bit) of its
 /// TOML, as 16 hex digits. Result files carry it so a report can refuse to mix runs of
 /// different sections, pantographs or speeds.
 pub(crate) fn model_hash(study: &Study) -> String {
     let text = toml::to_string(&study.model()).expect("model settings serialise");
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    run_dir::fnv_hex(&text)
 }
 
 /// Removes `names` from `dir` where present (results of an earlier run).

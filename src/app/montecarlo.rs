@@ -1,6 +1,7 @@
 //! `ocrtol montecarlo`: every σ of the study with N samples each, results in a folder.
 
 use std::fmt::Write as _;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -8,11 +9,11 @@ use serde::Serialize;
 
 use super::section_files::{write_examples, write_section_files};
 use super::{AppError, progress_bar, remove_stale, write_resolved_study};
-use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::report::files::write_atomic;
 use crate::sim::{Indicators, Simulator};
 use crate::study::{ErrorSettings, Study};
 use crate::surrogate::montecarlo::{CaseSummary, sample_offsets, summarize};
-use crate::surrogate::{AffineSurrogate, CaseResult, Method, run_case};
+use crate::surrogate::{AffineSurrogate, CaseResult, Method, SampleMethod, SampleResult, run_case};
 
 /// Options of the command line that override the study.
 #[derive(Debug, Clone)]
@@ -29,6 +30,11 @@ pub struct McOptions {
     pub progress: bool,
     /// Also write inputs.csv (the offsets of every sample).
     pub inputs: bool,
+    /// Replace the finished result of a different study; start afresh when `resume` cannot
+    /// continue.
+    pub force: bool,
+    /// Continue an interrupted run of the same resolved study from its finished σ cases.
+    pub resume: bool,
 }
 
 /// summary.json (and the `--json` output).
@@ -38,6 +44,8 @@ pub struct McSummary {
     pub format_version: u32,
     /// Fingerprint of the study's physics (see README, "Reading the report").
     pub model_hash: String,
+    /// Fingerprint of the whole resolved study (see README, "Commands": replacing and resuming).
+    pub study_hash: String,
     /// Study name.
     pub study: String,
     /// ocrtol version that produced it.
@@ -101,60 +109,124 @@ pub const SAMPLES_HEADER: &str = "sigma_mm,sample,max_n,min_n,mean_n,std_n,filte
 filtered_min_n,filtered_mean_n,filtered_std_n,stat_max_n,stat_min_n,contact_loss,loss_any,\
 loss_time_fraction,first_loss_x_m,method";
 
-fn samples_csv(cases: &[CaseResult]) -> String {
-    let mut s = String::from(SAMPLES_HEADER);
-    s.push('\n');
-    for c in cases {
-        for (i, r) in c.samples.iter().enumerate() {
-            let d = &r.indicators;
-            let _ = writeln!(
-                s,
-                "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{},{:.9},{},{}",
-                c.sigma_mm,
-                i,
-                d.max,
-                d.min,
-                d.mean,
-                d.std,
-                d.filtered_max,
-                d.filtered_min,
-                d.filtered_mean,
-                d.filtered_std,
-                d.stat_max,
-                d.stat_min,
-                d.contact_loss,
-                d.loss_any,
-                d.loss_time_fraction,
-                d.first_loss_x_m
-                    .map_or(String::new(), |x| format!("{x:.6}")),
-                r.method.as_str()
-            );
-        }
+/// Appends the rows of one case to samples.csv.
+fn write_sample_rows(w: &mut impl Write, c: &CaseResult) -> std::io::Result<()> {
+    for (i, r) in c.samples.iter().enumerate() {
+        let d = &r.indicators;
+        writeln!(
+            w,
+            "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{},{:.9},{},{}",
+            c.sigma_mm,
+            i,
+            d.max,
+            d.min,
+            d.mean,
+            d.std,
+            d.filtered_max,
+            d.filtered_min,
+            d.filtered_mean,
+            d.filtered_std,
+            d.stat_max,
+            d.stat_min,
+            d.contact_loss,
+            d.loss_any,
+            d.loss_time_fraction,
+            d.first_loss_x_m
+                .map_or(String::new(), |x| format!("{x:.6}")),
+            r.method.as_str()
+        )?;
     }
-    s
+    Ok(())
+}
+
+/// Appends one case's indicators to the resume file, exactly (shortest round-trip decimals):
+/// one line per sample, `method` then the fields of [`Indicators`] in order.
+fn write_exact_rows(w: &mut impl Write, c: &CaseResult) -> std::io::Result<()> {
+    for r in &c.samples {
+        let d = &r.indicators;
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.method.as_str(),
+            d.max,
+            d.min,
+            d.mean,
+            d.std,
+            d.filtered_max,
+            d.filtered_min,
+            d.filtered_mean,
+            d.filtered_std,
+            d.stat_max,
+            d.stat_min,
+            d.contact_loss,
+            d.loss_time_fraction,
+            d.loss_any,
+            d.first_loss_x_m.map_or(String::new(), |x| x.to_string()),
+        )?;
+    }
+    Ok(())
+}
+
+/// Reads one line of the resume file back.
+fn parse_exact_row(line: &str) -> Option<SampleResult> {
+    let f: Vec<&str> = line.split(',').collect();
+    if f.len() != 15 {
+        return None;
+    }
+    let x = |i: usize| f[i].parse::<f64>().ok();
+    let b = |i: usize| f[i].parse::<bool>().ok();
+    Some(SampleResult {
+        method: match f[0] {
+            "surrogate" => SampleMethod::Surrogate,
+            "direct" => SampleMethod::Direct,
+            _ => return None,
+        },
+        indicators: Indicators {
+            max: x(1)?,
+            min: x(2)?,
+            mean: x(3)?,
+            std: x(4)?,
+            filtered_max: x(5)?,
+            filtered_min: x(6)?,
+            filtered_mean: x(7)?,
+            filtered_std: x(8)?,
+            stat_max: x(9)?,
+            stat_min: x(10)?,
+            contact_loss: b(11)?,
+            loss_time_fraction: x(12)?,
+            loss_any: b(13)?,
+            first_loss_x_m: if f[14].is_empty() { None } else { Some(x(14)?) },
+        },
+    })
 }
 
 /// inputs.csv: per σ and sample, the offset of every support [mm] as applied (supports counted
 /// from 0; the two end supports are 0), in the rows of samples.csv.
-fn inputs_csv(sur: &AffineSurrogate, errors: &ErrorSettings, sigmas: &[f64], n: usize) -> String {
+fn write_inputs_csv(
+    w: &mut impl Write,
+    sur: &AffineSurrogate,
+    errors: &ErrorSettings,
+    sigmas: &[f64],
+    n: usize,
+) -> std::io::Result<()> {
     let supports = sur.full_offsets(&vec![0.0; sur.free_supports()]).len();
     let width = format!("{}", supports.saturating_sub(1)).len().max(2);
     let mut s = String::from("sigma_mm,sample");
     for k in 0..supports {
         let _ = write!(s, ",d{k:0width$}_mm");
     }
-    s.push('\n');
+    writeln!(w, "{s}")?;
     for &sigma in sigmas {
         for i in 0..n {
             let d = sample_offsets(errors, sur.free_supports(), i, sigma);
-            let _ = write!(s, "{sigma},{i}");
+            let mut s = format!("{sigma},{i}");
             for v in sur.full_offsets(&d) {
                 let _ = write!(s, ",{}", super::offset_mm(v));
             }
-            s.push('\n');
+            writeln!(w, "{s}")?;
         }
     }
-    s
+    Ok(())
 }
 
 /// File names of the results: final, and while the run is going.
@@ -194,48 +266,173 @@ fn summary_units() -> super::Units {
     u
 }
 
-fn write_results(
-    dir: &Path,
-    cases: &[CaseResult],
-    summary: &McSummary,
-    names: (&str, &str),
-) -> Result<(), AppError> {
-    let fail = |p: &Path, e: std::io::Error| {
-        AppError::Failed(format!("cannot write {}: {e}", p.display()))
-    };
-    let p = dir.join(names.0);
-    write_atomic(&p, samples_csv(cases).as_bytes()).map_err(|e| fail(&p, e))?;
-    let p = dir.join(names.1);
-    let json = serde_json::to_string_pretty(summary).expect("summary serialises");
-    write_atomic(&p, json.as_bytes()).map_err(|e| fail(&p, e))
+/// Where an interrupted run stands: written to the temporary folder after every finished σ
+/// case (after the rows of that case are on disk), read by `--resume`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+struct Progress {
+    /// The resolved study and method of the run.
+    study_hash: String,
+    method: serde_json::Value,
+    /// One entry per finished case, in the order of the study's σ list.
+    cases: Vec<ProgressCase>,
 }
 
-/// Runs the Monte Carlo; writes study.resolved.toml, samples.csv and summary.json to the output
-/// folder. Results of an earlier run there are removed first. While the run goes, the finished
-/// cases are kept in samples.in-progress.csv and summary.in-progress.json (`complete: false`),
-/// so an interrupted run keeps them and never leaves a file with a final name that is not final.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+struct ProgressCase {
+    sigma_mm: f64,
+    elapsed_s: f64,
+    /// Lengths of samples.in-progress.csv and the exact file once this case was written.
+    samples_bytes: u64,
+    exact_bytes: u64,
+}
+
+/// Temporary files of a running Monte Carlo (in the temporary folder).
+const PROGRESS: &str = "progress.json";
+const EXACT_RUNNING: &str = "indicators.in-progress.csv";
+
+/// Memory a Monte Carlo takes per sample [bytes], measured (README, "Commands"): one σ case is
+/// held at a time (its per-sample indicators, twice while the list grows, and the summary's
+/// copies); rows are streamed to the files.
+pub const MC_BYTES_PER_SAMPLE: u64 = 300;
+
+/// Everything every sample of a case must hold: finite numbers (exit code 1 otherwise).
+fn check_case(case: &CaseResult) -> Result<(), AppError> {
+    for (i, r) in case.samples.iter().enumerate() {
+        if let Some((field, v)) = super::finite::first_non_finite(&r.indicators) {
+            return Err(AppError::Failed(format!(
+                "σ = {} mm, sample {i}: the window indicator {field} is {v}, not a finite number \
+                 (the simulation diverged); nothing was written",
+                case.sigma_mm
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The finished cases of an interrupted run in `work` that `--resume` can continue: the
+/// progress file when it belongs to `identity`, else why not.
+fn resumable(work: &Path, identity: &super::run_dir::Identity) -> Result<Progress, String> {
+    let p = work.join(PROGRESS);
+    let bytes = std::fs::read(&p).map_err(|_| {
+        format!(
+            "there is no interrupted montecarlo run to resume ({} is missing)",
+            p.display()
+        )
+    })?;
+    let prog: Progress = serde_json::from_slice(&bytes)
+        .map_err(|e| format!("{} cannot be read ({e})", p.display()))?;
+    let v = serde_json::to_value(&prog).map_err(|e| e.to_string())?;
+    if let Some(d) = super::run_dir::differs(&v, identity) {
+        return Err(format!(
+            "the interrupted run in {} is of a different resolved study or method ({d})",
+            work.display()
+        ));
+    }
+    Ok(prog)
+}
+
+/// Rebuilds the finished cases of `prog` from the files in `work` (cut back to what the
+/// progress file counts): their summaries, exactly as the run computed them.
+fn restore(
+    work: &Path,
+    prog: &Progress,
+    errors: &ErrorSettings,
+    n: usize,
+    nominal_std: f64,
+) -> Result<Vec<CaseSummary>, String> {
+    let (sb, eb) = prog
+        .cases
+        .last()
+        .map_or((None, 0), |c| (Some(c.samples_bytes), c.exact_bytes));
+    let cut = |name: &str, len: u64| -> Result<(), String> {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(work.join(name))
+            .map_err(|e| format!("{name}: {e}"))?;
+        if f.metadata().map_err(|e| e.to_string())?.len() < len {
+            return Err(format!("{name} is shorter than its progress file says"));
+        }
+        f.set_len(len).map_err(|e| format!("{name}: {e}"))
+    };
+    if let Some(sb) = sb {
+        cut(SAMPLES_RUNNING, sb)?;
+    }
+    cut(EXACT_RUNNING, eb)?;
+    let text = std::fs::read_to_string(work.join(EXACT_RUNNING)).map_err(|e| e.to_string())?;
+    let mut lines = text.lines();
+    let draw_std = crate::stats::sampling::draw_std(errors.distribution, errors.truncation_sigmas);
+    let mut out = Vec::new();
+    for (k, c) in prog.cases.iter().enumerate() {
+        if errors.sigma_mm.get(k) != Some(&c.sigma_mm) {
+            return Err(format!(
+                "case {k} is not σ = {} mm of the study",
+                c.sigma_mm
+            ));
+        }
+        let samples = (0..n)
+            .map(|_| lines.next().and_then(parse_exact_row))
+            .collect::<Option<Vec<_>>>()
+            .ok_or_else(|| format!("{EXACT_RUNNING} holds too few or bad rows"))?;
+        let case = CaseResult {
+            sigma_mm: c.sigma_mm,
+            offset_std_mm: c.sigma_mm * draw_std,
+            samples,
+            elapsed_s: c.elapsed_s,
+        };
+        out.push(summarize(&case, nominal_std));
+    }
+    Ok(out)
+}
+
+/// Runs the Monte Carlo; writes study.resolved.toml, samples.csv and summary.json (last) to
+/// the output folder. The run works in `DIR/.partial-montecarlo/` and moves its files in only
+/// at the end, so an earlier result stays intact when it fails or is killed; it refuses
+/// (exit 2) to replace the finished result of a different resolved study unless `force`.
+/// While it goes, the finished cases are in the temporary folder's samples.in-progress.csv and
+/// summary.in-progress.json (`complete: false`), from which `resume` continues.
 pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), AppError> {
     let t0 = Instant::now();
     let study = check_options(study, o)?;
+    let n = study.errors.samples;
+    super::run_dir::check_memory("this Monte Carlo", n, MC_BYTES_PER_SAMPLE)?;
     let sim = Simulator::new(&study.model())?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
-    ensure_writable_dir(&dir)
-        .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-    remove_stale(
-        &dir,
-        &[SAMPLES, SUMMARY, SAMPLES_RUNNING, SUMMARY_RUNNING, INPUTS],
-    )?;
-    write_resolved_study(&dir, &study, Some(&sim))?;
+    let identity: super::run_dir::Identity = vec![
+        ("study_hash", super::study_hash(&study, Some(&sim)).into()),
+        (
+            "method",
+            serde_json::to_value(o.method).expect("method serialises"),
+        ),
+    ];
+    let rd = super::run_dir::take(&dir, "montecarlo", SUMMARY, &identity, o.force, o.resume)?;
+    let work = rd.work.clone();
+    let prog = if o.resume {
+        match resumable(&work, &identity) {
+            Ok(p) => Some(p),
+            Err(why) if o.force => {
+                if o.progress {
+                    eprintln!("--resume: {why}; starting afresh (--force)");
+                }
+                None
+            }
+            Err(why) => {
+                return Err(AppError::BadInput(format!(
+                    "--resume: {why}. Run without --resume, or add --force to start afresh"
+                )));
+            }
+        }
+    } else {
+        None
+    };
 
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
+    super::finite::check("the nominal indicators", &nominal)?;
     let sur = AffineSurrogate::build(&sim);
-    let n = study.errors.samples;
-    let total = (n * study.errors.sigma_mm.len()) as u64;
-    let bar = progress_bar(total, "samples", o.progress);
     let mut summary = McSummary {
         format_version: 1,
         model_hash: super::model_hash(&study),
+        study_hash: identity[0].1.as_str().unwrap_or_default().to_string(),
         study: study.name.clone(),
         tool_version: super::TOOL_VERSION.to_string(),
         command_line: super::command_line(),
@@ -254,29 +451,128 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
         cases: Vec::new(),
         elapsed_s: 0.0,
     };
-    let mut cases = Vec::new();
-    for &sigma in &study.errors.sigma_mm {
+    let mut prog = match prog {
+        Some(p) => match restore(&work, &p, &study.errors, n, nominal.std) {
+            Ok(cases) => {
+                summary.cases = cases;
+                p
+            }
+            Err(why) if o.force => {
+                if o.progress {
+                    eprintln!("--resume: {why}; starting afresh (--force)");
+                }
+                super::run_dir::reset(&work)?;
+                Progress {
+                    study_hash: summary.study_hash.clone(),
+                    method: identity[1].1.clone(),
+                    cases: Vec::new(),
+                }
+            }
+            Err(why) => {
+                return Err(AppError::BadInput(format!(
+                    "--resume: the interrupted run in {} cannot be continued: {why}. Add --force \
+                     to start afresh",
+                    work.display()
+                )));
+            }
+        },
+        None => {
+            super::run_dir::reset(&work)?;
+            Progress {
+                study_hash: summary.study_hash.clone(),
+                method: identity[1].1.clone(),
+                cases: Vec::new(),
+            }
+        }
+    };
+    write_resolved_study(&work, &study, Some(&sim))?;
+
+    let open = |name: &str, fresh: bool| -> Result<std::io::BufWriter<std::fs::File>, AppError> {
+        let p = work.join(name);
+        let f = if fresh {
+            std::fs::File::create(&p)
+        } else {
+            std::fs::OpenOptions::new().append(true).open(&p)
+        };
+        f.map(std::io::BufWriter::new).map_err(super::io_fail(&p))
+    };
+    let fresh = prog.cases.is_empty();
+    let mut samples_w = open(SAMPLES_RUNNING, fresh)?;
+    let mut exact_w = open(EXACT_RUNNING, fresh)?;
+    if fresh {
+        let p = work.join(SAMPLES_RUNNING);
+        writeln!(samples_w, "{SAMPLES_HEADER}").map_err(super::io_fail(&p))?;
+    }
+    let done = prog.cases.len();
+    let todo = &study.errors.sigma_mm[done..];
+    let bar = progress_bar((n * todo.len()) as u64, "samples", o.progress);
+    for &sigma in todo {
         bar.set_message(format!("σ = {sigma} mm"));
         let case = run_case(&sur, &study.errors, sigma, n, o.method, &|k| {
             bar.inc(k as u64)
         });
+        check_case(&case)?;
         summary.cases.push(summarize(&case, nominal.std));
-        cases.push(case);
+        let flush =
+            |w: &mut std::io::BufWriter<std::fs::File>,
+             rows: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+             name: &str|
+             -> Result<u64, AppError> {
+                let p = work.join(name);
+                rows(w)
+                    .and_then(|()| w.flush())
+                    .and_then(|()| w.get_ref().sync_data())
+                    .and_then(|()| w.get_ref().metadata())
+                    .map(|m| m.len())
+                    .map_err(super::io_fail(&p))
+            };
+        let samples_bytes = flush(
+            &mut samples_w,
+            &|w| write_sample_rows(w, &case),
+            SAMPLES_RUNNING,
+        )?;
+        let exact_bytes = flush(&mut exact_w, &|w| write_exact_rows(w, &case), EXACT_RUNNING)?;
+        drop(case);
+        prog.cases.push(ProgressCase {
+            sigma_mm: sigma,
+            elapsed_s: summary.cases.last().map_or(0.0, |c| c.elapsed_s),
+            samples_bytes,
+            exact_bytes,
+        });
         summary.elapsed_s = t0.elapsed().as_secs_f64();
-        write_results(&dir, &cases, &summary, (SAMPLES_RUNNING, SUMMARY_RUNNING))?;
-    }
-    bar.finish_and_clear();
-    summary.complete = true;
-    summary.elapsed_s = t0.elapsed().as_secs_f64();
-    write_section_files(&dir, &sim, &sur)?;
-    write_examples(&dir, &sim, &sur, &study.errors, &study.errors.sigma_mm)?;
-    if o.inputs {
-        let p = dir.join(INPUTS);
-        let text = inputs_csv(&sur, &study.errors, &study.errors.sigma_mm, n);
+        super::write_json(&work.join(SUMMARY_RUNNING), &summary)?;
+        let p = work.join(PROGRESS);
+        let text = serde_json::to_string_pretty(&prog).expect("progress serialises");
         write_atomic(&p, text.as_bytes()).map_err(super::io_fail(&p))?;
     }
-    write_results(&dir, &cases, &summary, (SAMPLES, SUMMARY))?;
-    remove_stale(&dir, &[SAMPLES_RUNNING, SUMMARY_RUNNING])?;
+    bar.finish_and_clear();
+    drop(samples_w);
+    drop(exact_w);
+    summary.complete = true;
+    summary.elapsed_s = t0.elapsed().as_secs_f64();
+    super::finite::check(SUMMARY, &summary)?;
+    write_section_files(&work, &sim, &sur)?;
+    write_examples(&work, &sim, &sur, &study.errors, &study.errors.sigma_mm)?;
+    if o.inputs {
+        let p = work.join(INPUTS);
+        let tmp = crate::report::files::partial_name(&p);
+        std::fs::File::create(&tmp)
+            .map(std::io::BufWriter::new)
+            .and_then(|mut w| {
+                write_inputs_csv(&mut w, &sur, &study.errors, &study.errors.sigma_mm, n)?;
+                w.flush()
+            })
+            .and_then(|()| std::fs::rename(&tmp, &p))
+            .map_err(super::io_fail(&p))?;
+    }
+    let p = work.join(SAMPLES);
+    std::fs::rename(work.join(SAMPLES_RUNNING), &p).map_err(super::io_fail(&p))?;
+    remove_stale(&work, &[SUMMARY_RUNNING, EXACT_RUNNING, PROGRESS])?;
+    super::write_json(&work.join(SUMMARY), &summary)?;
+    rd.finish(
+        SUMMARY,
+        &[SAMPLES, INPUTS, SAMPLES_RUNNING, SUMMARY_RUNNING],
+    )?;
     Ok((summary, dir))
 }
 

@@ -7,9 +7,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{AppError, io_fail, progress_bar, remove_stale};
+use super::{AppError, io_fail, progress_bar};
 use crate::layout::{self, Candidate, Objective, OptMethod, Row, Source, SpanStudy};
-use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::report::files::write_atomic;
 use crate::study::Study;
 use crate::tolerance::Progress;
 
@@ -22,6 +22,8 @@ pub struct SpansOptions {
     pub out: Option<PathBuf>,
     /// Show progress bars on stderr.
     pub progress: bool,
+    /// Replace the finished result of a different study in the output folder.
+    pub force: bool,
 }
 
 /// Units of spans.json's fields (field name → unit).
@@ -171,6 +173,8 @@ pub struct BestReport {
 pub struct SpansReport {
     /// Version of this file's layout.
     pub format_version: u32,
+    /// Fingerprint of the whole resolved study (see README, "Commands": replacing results).
+    pub study_hash: String,
     /// Study name.
     pub study: String,
     /// ocrtol version that produced it.
@@ -375,10 +379,10 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     let study = super::with_samples(study, o.samples)?;
     layout::check(&study)?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
-    ensure_writable_dir(&dir)
-        .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-    remove_stale(&dir, &[SPANS, LAYOUTS, CANDIDATES])?;
-    super::write_resolved_study(&dir, &study, None)?;
+    let study_hash = super::study_hash(&study, None);
+    let identity: super::run_dir::Identity = vec![("study_hash", study_hash.clone().into())];
+    let rd = super::run_dir::take(&dir, "spans", SPANS, &identity, o.force, false)?;
+    super::write_resolved_study(&rd.work, &study, None)?;
 
     let bar = Bar {
         show: o.progress,
@@ -394,6 +398,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     let spans = study.spans.clone().unwrap_or_default();
     let report = SpansReport {
         format_version: 1,
+        study_hash,
         study: study.name.clone(),
         tool_version: super::TOOL_VERSION.into(),
         command_line: super::command_line(),
@@ -431,13 +436,13 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
         refinement_s: phase("refinement"),
         elapsed_s: t0.elapsed().as_secs_f64(),
     };
-    let p = dir.join(LAYOUTS);
+    super::finite::check(SPANS, &report)?;
+    let p = rd.work.join(LAYOUTS);
     write_atomic(&p, layouts_csv(&r).as_bytes()).map_err(io_fail(&p))?;
-    let p = dir.join(CANDIDATES);
+    let p = rd.work.join(CANDIDATES);
     write_atomic(&p, candidates_csv(&r.candidates).as_bytes()).map_err(io_fail(&p))?;
-    let p = dir.join(SPANS);
-    let json = serde_json::to_string_pretty(&report).expect("report serialises");
-    write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))?;
+    super::write_json(&rd.work.join(SPANS), &report)?;
+    rd.finish(SPANS, &[LAYOUTS, CANDIDATES])?;
     Ok((report, dir))
 }
 

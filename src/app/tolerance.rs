@@ -8,8 +8,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{AppError, io_fail, progress_bar, remove_stale, write_resolved_study};
-use crate::report::files::{ensure_writable_dir, write_atomic};
+use super::{AppError, io_fail, progress_bar, write_resolved_study};
+use crate::report::files::write_atomic;
 use crate::sim::{Indicators, Simulator};
 use crate::stats::normal::two_sided_tail;
 use crate::stats::summary::{quantile_sorted, upper_bound_one_sided};
@@ -46,7 +46,13 @@ pub struct TolOptions {
     pub out: Option<PathBuf>,
     /// Show progress bars on stderr.
     pub progress: bool,
+    /// Replace the finished result of a different study in the output folder.
+    pub force: bool,
 }
+
+/// Memory a tolerance run takes per sample [bytes], measured (README, "Commands"): the
+/// per-sample thresholds, moments and indicators of the samples and of the confirmation run.
+pub const TOL_BYTES_PER_SAMPLE: u64 = 400;
 
 /// One criterion in tolerance.json.
 #[derive(Debug, Clone, Serialize)]
@@ -109,6 +115,8 @@ pub struct ToleranceReport {
     pub format_version: u32,
     /// Fingerprint of the study's physics (see README, "Reading the report").
     pub model_hash: String,
+    /// Fingerprint of the whole resolved study (see README, "Commands": replacing results).
+    pub study_hash: String,
     /// Study name.
     pub study: String,
     /// ocrtol version that produced it.
@@ -448,13 +456,24 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let t0 = Instant::now();
     let clock = Clock::default();
     let study = super::with_samples(study, o.samples)?;
+    super::run_dir::check_memory(
+        "this tolerance run",
+        study.errors.samples,
+        TOL_BYTES_PER_SAMPLE,
+    )?;
     clock.start("model");
     let sim = Simulator::new(&study.model())?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
-    ensure_writable_dir(&dir)
-        .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-    remove_stale(&dir, &[TOLERANCE, THRESHOLDS, CURVES])?;
-    write_resolved_study(&dir, &study, Some(&sim))?;
+    let study_hash = super::study_hash(&study, Some(&sim));
+    let identity: super::run_dir::Identity = vec![
+        ("study_hash", study_hash.clone().into()),
+        (
+            "method",
+            serde_json::to_value(o.method).expect("method serialises"),
+        ),
+    ];
+    let rd = super::run_dir::take(&dir, "tolerance", TOLERANCE, &identity, o.force, false)?;
+    write_resolved_study(&rd.work, &study, Some(&sim))?;
     let criteria = Criteria::new(&study.limits);
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
@@ -519,6 +538,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let mut report = ToleranceReport {
         format_version: 1,
         model_hash: super::model_hash(&study),
+        study_hash,
         study: study.name.clone(),
         tool_version: super::TOOL_VERSION.into(),
         command_line: super::command_line(),
@@ -584,14 +604,15 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     clock.stop();
     report.phases_s = clock.take();
     report.elapsed_s = t0.elapsed().as_secs_f64();
-    super::section_files::write_section_files(&dir, &sim, &sur)?;
+    super::section_files::write_section_files(&rd.work, &sim, &sur)?;
     write_results(
-        &dir,
+        &rd.work,
         thr.as_ref(),
         &criteria,
         cf.as_ref().map(|(c, f)| (c, f)),
         &report,
     )?;
+    rd.finish(TOLERANCE, &[THRESHOLDS, CURVES])?;
     Ok((report, dir))
 }
 
@@ -738,9 +759,7 @@ fn write_results(
         let text = curves_csv(c, criteria, report.samples as u64, f);
         write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
     }
-    let p = dir.join(TOLERANCE);
-    let json = serde_json::to_string_pretty(report).expect("report serialises");
-    write_atomic(&p, json.as_bytes()).map_err(io_fail(&p))
+    super::write_json(&dir.join(TOLERANCE), report)
 }
 
 /// Human-readable answer.

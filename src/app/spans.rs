@@ -377,6 +377,12 @@ impl Progress for Timed<'_> {
 pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), AppError> {
     let t0 = Instant::now();
     let study = super::with_samples(study, o.samples)?;
+    // Layouts run in parallel, one per worker thread, each with its own samples.
+    super::run_dir::check_memory(
+        "this span study",
+        study.errors.samples.saturating_mul(rayon::current_num_threads()),
+        super::tolerance::TOL_BYTES_PER_SAMPLE,
+    )?;
     layout::check(&study)?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     let study_hash = super::study_hash(&study, None);

@@ -380,7 +380,10 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     // Layouts run in parallel, one per worker thread, each with its own samples.
     super::run_dir::check_memory(
         "this span study",
-        study.errors.samples.saturating_mul(rayon::current_num_threads()),
+        study
+            .errors
+            .samples
+            .saturating_mul(rayon::current_num_threads()),
         super::tolerance::TOL_BYTES_PER_SAMPLE,
     )?;
     layout::check(&study)?;

@@ -60,8 +60,6 @@ fn spans_units() -> super::Units {
         ("bracket", "the optimised parameter's unit"),
         ("value", "the optimised parameter's unit"),
         ("evaluations", "-"),
-        ("shared_elements", "-"),
-        ("shared_filters", "-"),
         ("elapsed_s", "s"),
         ("layouts_s", "s"),
         ("refinement_s", "s"),

@@ -356,6 +356,15 @@ fn samples_and_inputs_reproduce_the_summary() {
         std::fs::read(again.join("samples.csv")).unwrap(),
         "the resolved study does not reproduce samples.csv"
     );
+    // regression: the rerun's model_hash differed (the resolved file writes the start and the
+    // run-in out), so `report` refused to read both runs' results together
+    let hash = |dir: &std::path::Path| {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        (v["model_hash"].clone(), v["study_hash"].clone())
+    };
+    assert_eq!(hash(&out), hash(&again), "hashes of the rerun differ");
     assert!(
         !again.join("inputs.csv").exists(),
         "inputs.csv without --inputs"

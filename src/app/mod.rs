@@ -571,8 +571,11 @@ pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), App
 /// derived start written out; not the name, the errors or the limits): FNV-1a (64 bit) of its
 /// TOML, as 16 hex digits. Result files carry it so a report can refuse to mix runs of
 /// different sections, pantographs or speeds.
-pub(crate) fn model_hash(study: &Study) -> String {
-    let text = toml::to_string(&study.model()).expect("model settings serialise");
+/// Of the model as resolved for `sim` (start position and run-in written out), so a rerun of
+/// study.resolved.toml has the same hash as the run that wrote it.
+pub(crate) fn model_hash(study: &Study, sim: &Simulator) -> String {
+    let text =
+        toml::to_string(&resolved(study, Some(sim)).model()).expect("model settings serialise");
     run_dir::fnv_hex(&text)
 }
 

@@ -431,7 +431,7 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     let sur = AffineSurrogate::build(&sim);
     let mut summary = McSummary {
         format_version: 1,
-        model_hash: super::model_hash(&study),
+        model_hash: super::model_hash(&study, &sim),
         study_hash: identity[0].1.as_str().unwrap_or_default().to_string(),
         study: study.name.clone(),
         tool_version: super::TOOL_VERSION.to_string(),

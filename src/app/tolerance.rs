@@ -537,7 +537,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let k = criteria.k_tolerance;
     let mut report = ToleranceReport {
         format_version: 1,
-        model_hash: super::model_hash(&study),
+        model_hash: super::model_hash(&study, &sim),
         study_hash,
         study: study.name.clone(),
         tool_version: super::TOOL_VERSION.into(),

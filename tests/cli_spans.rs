@@ -303,3 +303,37 @@ fn bad_values_are_named_by_their_spans_key() {
         &["spans.cases[0].\"damping.beta_s\"", "-1"],
     );
 }
+
+/// Regression (issue 8 review): with the range cutting the grid, the best grid point at the
+/// range's end but a worse grid neighbour beyond it still brackets the optimum; the refinement
+/// was skipped and the command warned that the optimum might lie beyond.
+#[test]
+fn a_neighbour_beyond_the_range_still_brackets() {
+    // nominal std 5.09, 4.86, 5.12 N at 8.5, 9, 9.5 m (130 km/h): best in [9, 9.5] is 9 m,
+    // and 8.5 m, outside the range, is worse
+    let (d, study) = study_with(
+        "cut",
+        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [8.5, 9.0, 9.5]\n\
+         optimise = { parameter = \"span_m\", objective = \"nominal-std\", range = [9.0, 9.5], \
+         max_evaluations = 2 }",
+    );
+    let out = d.join("out");
+    let (code, stdout, stderr) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "20",
+        "--no-report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stdout.contains("warning"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
+    let best = &v["best"];
+    assert_eq!(best["evaluations"], 2, "{best}");
+    assert_eq!(best["at_grid_edge"], false);
+    assert_eq!(best["bracket"], serde_json::json!([9.0, 9.5]));
+    std::fs::remove_dir_all(&d).unwrap();
+}

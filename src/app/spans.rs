@@ -540,7 +540,7 @@ pub fn spans_table(r: &SpansReport) -> String {
     if let Some(b) = &r.best {
         let _ = writeln!(
             t,
-            "optimum of {} over {} in [{}, {}] ({}): best grid point {} = {}, bracket [{}, {}]{}",
+            "optimum of {} over {} in [{}, {}] ({}): best grid point {} = {}, {}",
             b.objective.as_str(),
             b.parameter,
             b.range[0],
@@ -551,11 +551,18 @@ pub fn spans_table(r: &SpansReport) -> String {
             },
             b.parameter,
             r.layouts[b.grid_best].span_m_or(&b.parameter),
-            b.bracket[0],
-            b.bracket[1],
-            b.fixed_counts.map_or(String::new(), |(n, w)| format!(
-                ", {n} regular spans and a {w}-span window held fixed"
-            ))
+            if b.evaluations == 0 && b.termination.is_some() {
+                "no bracket (a grid neighbour is missing on one side)".to_string()
+            } else {
+                format!(
+                    "bracket [{}, {}]{}",
+                    b.bracket[0],
+                    b.bracket[1],
+                    b.fixed_counts.map_or(String::new(), |(n, w)| format!(
+                        ", {n} regular spans and a {w}-span window held fixed"
+                    ))
+                )
+            }
         );
         let _ = writeln!(t, "{}", line(&b.layout));
         let _ = writeln!(

@@ -77,8 +77,9 @@ pub struct Optimum {
     pub bracket: [f64; 2],
     /// (regular spans, window spans) held fixed inside the bracket (`span_m` only).
     pub fixed_counts: Option<(usize, usize)>,
-    /// Whether the best grid point lies at an end of its grid line (the optimum may lie
-    /// beyond: widen the grid).
+    /// Whether the objective still improves towards an end: the best grid point lies at an
+    /// end of its grid line, or the grid neighbour beyond the range is better (the optimum may
+    /// lie beyond: widen the grid or the range).
     pub at_grid_edge: bool,
     /// The best layout found (grid or refinement).
     pub best: Row,
@@ -89,7 +90,7 @@ pub struct Optimum {
     /// Evaluations of the refinement.
     pub evaluations: usize,
     /// argmin's termination reason; why it was not run when the best grid point lies at an
-    /// end of the grid (`at_grid_edge`); None when the bracket was empty.
+    /// end of its grid line (no grid neighbour on one side); None when the bracket was empty.
     pub termination: Option<String>,
     /// The caveat of every refinement.
     pub note: String,
@@ -117,9 +118,9 @@ pub const BRACKET_NOTE: &str = "the refinement searches only between the neighbo
      grid point: the grid must be fine enough to bracket the optimum";
 
 /// Why the refinement is not run when the best grid point lies at an end of its grid line.
-pub const GRID_EDGE_NOTE: &str = "not run: the best grid point lies at an end of the grid \
-     (within the range), so no pair of worse grid neighbours brackets a minimum: the optimum lies \
-     at that end or beyond it";
+pub const GRID_EDGE_NOTE: &str = "not run: the best grid point lies at an end of its grid \
+     line, so no pair of worse grid neighbours brackets a minimum: the optimum lies at that end \
+     or beyond it";
 
 /// Checks a span study without running it: the `[spans]` table, every generated layout, the
 /// optimisation. Returns the number of layouts.
@@ -302,12 +303,24 @@ fn refine(
     }
     let (_, lo, hi) = bracket(&line, range).expect("the best point lies in the range");
     let bx = best_case.get(p).unwrap_or(f64::NAN);
-    let on_line: Vec<f64> = line
+    // a bracket needs a worse grid neighbour on both sides, inside the range or not (a
+    // neighbour beyond the range still encloses the minimum; the search is clipped to the range)
+    let no_bracket = line.iter().all(|q| q.0 >= bx) || line.iter().all(|q| q.0 <= bx);
+    // the objective still improves towards an end: no neighbour there, or the neighbour beyond
+    // the range is better than the best point inside it
+    let bc = cost(&layouts[grid_best]);
+    let beyond_better = line
         .iter()
-        .map(|q| q.0)
-        .filter(|&x| x >= range.0 && x <= range.1)
-        .collect();
-    let at_grid_edge = on_line.iter().all(|&x| x >= bx) || on_line.iter().all(|&x| x <= bx);
+        .filter(|q| q.0 < range.0 || q.0 > range.1)
+        .filter(|q| {
+            // only the nearest neighbour on its side
+            let side = |x: f64| (x - bx).signum();
+            !line
+                .iter()
+                .any(|o| side(o.0) == side(q.0) && (o.0 - bx).abs() < (q.0 - bx).abs())
+        })
+        .any(|q| q.1 < bc);
+    let at_grid_edge = no_bracket || beyond_better;
     let fixed_counts = (p == "span_m").then(|| {
         let l = &layouts[grid_best].layout;
         (l.regular_spans, l.window_spans)
@@ -338,7 +351,7 @@ fn refine(
     // At an end of its grid line the best point has no worse grid neighbour on one side, so
     // no bracket encloses a minimum: the minimiser would only creep towards that end (8
     // evaluations at 10 m on the shipped study, none better than the grid point). Not run.
-    let (evaluations, termination) = if at_grid_edge {
+    let (evaluations, termination) = if no_bracket {
         (0, Some(GRID_EDGE_NOTE.to_string()))
     } else if lo < hi {
         progress.start("refinement", o.max_evaluations);

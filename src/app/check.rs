@@ -27,11 +27,13 @@ mod measured {
     /// `tolerance` per sample: exact thresholds, direct resolution and the confirmation Monte
     /// Carlo (4.7 s for 10 000 samples, model and surrogate included) [s].
     pub const TOL_SAMPLE_S: f64 = 0.40e-3;
-    /// `spans`, one layout of the table [s]: fixed part and per sample (1.29 s at 1 000
-    /// samples in `cargo bench --bench spans`, 9.1 s at 10 000 in `ocrtol spans`).
-    pub const LAYOUT_S: (f64, f64) = (0.5, 0.86e-3);
-    /// `spans`, one refinement evaluation [s] (18 s at 10 000 samples, one at a time).
-    pub const EVALUATION_S: (f64, f64) = (1.0, 1.7e-3);
+    /// `spans`, one layout of the table [s] of wall time, layouts two at a time: fixed part
+    /// and per sample (47.4 s for the 12 distinct layouts of studies/span-whatif.toml at 10 000
+    /// samples, 3.9 s per layout).
+    pub const LAYOUT_S: (f64, f64) = (0.4, 0.35e-3);
+    /// `spans`, one refinement evaluation [s] of wall time, one at a time (each its own
+    /// threshold phase on both cores; about 7 s at 10 000 samples near 8 m).
+    pub const EVALUATION_S: (f64, f64) = (0.8, 0.62e-3);
 }
 
 /// What `check` found: the derived values and the estimates.

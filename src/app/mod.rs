@@ -124,6 +124,8 @@ pub fn parse_offsets_mm(text: &str) -> Result<Vec<f64>, String> {
 /// Result of `ocrtol simulate` (indicators.json, and the `--json` output).
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulateReport {
+    /// Version of this file's format.
+    pub format_version: u32,
     /// ocrtol version that produced it.
     pub tool_version: String,
     /// Command line that produced it.
@@ -182,6 +184,7 @@ pub fn simulate(
     let mut u = units(INDICATOR_UNITS);
     u.extend(units(&[
         ("steps", "-"),
+        ("format_version", "-"),
         ("elapsed_s", "s"),
         ("build_s", "s"),
         ("run_s", "s"),
@@ -189,6 +192,7 @@ pub fn simulate(
         ("window_m", "m"),
     ]));
     let report = SimulateReport {
+        format_version: 1,
         tool_version: TOOL_VERSION.into(),
         command_line: command_line(),
         units: u,

@@ -271,19 +271,26 @@ fn second_run_on_a_folder_in_use_exits_2_and_stale_lock_is_taken_over() {
 fn absurd_sample_count_exits_2_at_once_naming_the_memory() {
     let d = tmpdir("memory");
     let out = d.join("out");
-    for cmd in ["montecarlo", "tolerance"] {
+    for (cmd, study) in [
+        ("montecarlo", STUDY),
+        ("tolerance", STUDY),
+        ("spans", "studies/span-whatif.toml"),
+    ] {
         let t0 = Instant::now();
         let (code, _, err) = run(&[
             cmd,
-            STUDY,
+            study,
             "--samples",
             "2000000000",
             "--out",
             out.to_str().unwrap(),
         ]);
         assert_eq!(code, 2, "{cmd}: {err}");
+        // the count as the user gave it (regression: spans quoted it times the thread count)
         assert!(
-            err.contains("GiB") && err.contains("memory"),
+            err.contains("--samples = 2000000000:")
+                && err.contains("GiB")
+                && err.contains("memory"),
             "{cmd}: {err}"
         );
         assert!(t0.elapsed() < Duration::from_secs(10), "{cmd}: not at once");

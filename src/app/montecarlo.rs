@@ -394,7 +394,12 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
     let t0 = Instant::now();
     let study = check_options(study, o)?;
     let n = study.errors.samples;
-    super::run_dir::check_memory("this Monte Carlo", n, MC_BYTES_PER_SAMPLE)?;
+    super::run_dir::check_memory(
+        "this Monte Carlo",
+        super::run_dir::samples_key(o.samples),
+        n,
+        MC_BYTES_PER_SAMPLE,
+    )?;
     let sim = Simulator::new(&study.model())?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     let identity: super::run_dir::Identity = vec![

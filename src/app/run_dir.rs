@@ -258,12 +258,18 @@ impl RunDir {
 }
 
 /// Refuses up front (exit code 2) a run whose per-sample memory would exceed
-/// [`MEMORY_BUDGET`].
-pub fn check_memory(what: &str, samples: usize, bytes_per_sample: u64) -> Result<(), AppError> {
+/// [`MEMORY_BUDGET`]: `samples` as given by `key` (`--samples` or `errors.samples`), each
+/// taking `bytes_per_sample` [B] (all copies held at once counted in).
+pub fn check_memory(
+    what: &str,
+    key: &str,
+    samples: usize,
+    bytes_per_sample: u64,
+) -> Result<(), AppError> {
     let need = (samples as u64).saturating_mul(bytes_per_sample);
     if need > MEMORY_BUDGET {
         return Err(AppError::BadInput(format!(
-            "--samples = {samples}: {what} would take about {:.1} GiB of memory ({bytes_per_sample} \
+            "{key} = {samples}: {what} would take about {:.1} GiB of memory ({bytes_per_sample} \
              bytes per sample), above the budget of {} GiB; use at most {} samples",
             need as f64 / f64::from(1u32 << 30),
             MEMORY_BUDGET >> 30,
@@ -271,4 +277,13 @@ pub fn check_memory(what: &str, samples: usize, bytes_per_sample: u64) -> Result
         )));
     }
     Ok(())
+}
+
+/// The key that set the sample count: the option when given, else the study's.
+pub fn samples_key(option: Option<usize>) -> &'static str {
+    if option.is_some() {
+        "--samples"
+    } else {
+        "errors.samples"
+    }
 }

@@ -382,11 +382,9 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     // Layouts run in parallel, one per worker thread, each with its own samples.
     super::run_dir::check_memory(
         "this span study",
-        study
-            .errors
-            .samples
-            .saturating_mul(rayon::current_num_threads()),
-        super::tolerance::TOL_BYTES_PER_SAMPLE,
+        super::run_dir::samples_key(o.samples),
+        study.errors.samples,
+        super::tolerance::TOL_BYTES_PER_SAMPLE.saturating_mul(rayon::current_num_threads() as u64),
     )?;
     layout::check(&study)?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));

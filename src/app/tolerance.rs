@@ -458,6 +458,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let study = super::with_samples(study, o.samples)?;
     super::run_dir::check_memory(
         "this tolerance run",
+        super::run_dir::samples_key(o.samples),
         study.errors.samples,
         TOL_BYTES_PER_SAMPLE,
     )?;

@@ -56,7 +56,7 @@ mod tests {
         let second = Simulator::with_shared(&s, &parts).unwrap();
         assert_eq!(parts.elements.len(), elements);
         assert_eq!(parts.filters(), 1);
-        // the paper section's elements take only a few distinct lengths (12 of ~1 450, lengths
+        // the paper section's elements take only a few distinct lengths (12 measured, lengths
         // that differ in their last bits counting as distinct)
         let total = alone.rail.mesh.elements();
         assert!(

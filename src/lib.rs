@@ -8,6 +8,7 @@ pub mod app;
 pub mod cli;
 pub mod layout;
 pub mod model;
+pub mod plan;
 pub mod report;
 pub mod sim;
 pub mod stats;

@@ -5,7 +5,9 @@ pub mod affine;
 pub mod directional;
 pub mod montecarlo;
 mod rows;
+pub mod section_rows;
 
 pub use affine::{AffineSurrogate, SampleMethod, SampleResult};
 pub use directional::{AffineMoments, Levels, Touches, WindowMoments};
 pub use montecarlo::{CaseResult, Method, run_case};
+pub use section_rows::AffineRows;

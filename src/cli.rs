@@ -113,6 +113,38 @@ pub enum Command {
         #[arg(long)]
         no_report: bool,
     },
+    /// As-built check of a surveyed section against the study's `[limits]` and, with --plan,
+    /// the fewest support corrections that make it pass (checked by direct simulation).
+    Asbuilt {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Surveyed offsets from nominal [mm]: one line per support (as `simulate` reads), or a
+        /// CSV with a `support,offset_mm` or `x_m,offset_mm` header.
+        #[arg(long)]
+        offsets_mm: PathBuf,
+        /// Plan the corrections that make the section pass (clarabel SOCP).
+        #[arg(long)]
+        plan: bool,
+        /// Margin kept from every limit [N] (default: 5 % of each limit; contact: 5 % of the
+        /// nominal mean force).
+        #[arg(long, value_parser = number)]
+        margin: Option<f64>,
+        /// Largest correction of one support [mm].
+        #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = number)]
+        max_adjust_mm: f64,
+        /// Correct at most this many supports.
+        #[arg(long)]
+        max_supports: Option<usize>,
+        /// Write verdict.json, plan.csv and the force curves (SVG) to this folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print exactly one JSON object on stdout instead of the tables.
+        #[arg(long)]
+        json: bool,
+        /// Replace the finished result of a different study or survey in the output folder.
+        #[arg(long)]
+        force: bool,
+    },
     /// Figures (SVG) and a self-contained report.html from the result files in a folder.
     Report {
         /// Results folder written by montecarlo, tolerance and/or spans.

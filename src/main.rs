@@ -29,6 +29,7 @@ fn study_path(c: &Command) -> Option<&std::path::Path> {
         | Command::Tolerance { study, .. }
         | Command::Montecarlo { study, .. }
         | Command::Spans { study, .. }
+        | Command::Asbuilt { study, .. }
         | Command::Check { study } => Some(study),
         Command::Report { .. } | Command::Completions { .. } => None,
     }
@@ -170,6 +171,54 @@ fn run(cli: Cli) -> Result<(), AppError> {
             }
             report_unless(no_report, json || quiet, &dir)?;
             Ok(())
+        }
+        Command::Asbuilt {
+            study,
+            offsets_mm,
+            plan,
+            margin,
+            max_adjust_mm,
+            max_supports,
+            out,
+            json,
+            force,
+        } => {
+            let s = app::load_study(&study)?;
+            let opts = app::asbuilt::AsbuiltOptions {
+                survey: offsets_mm,
+                plan,
+                settings: ocrtol::plan::PlanSettings {
+                    margin_n: margin,
+                    max_adjust_mm,
+                    max_supports,
+                },
+                out,
+                force,
+            };
+            let r = app::asbuilt::asbuilt(&s, &opts)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&r.report).expect("report serialises")
+                );
+            } else if !quiet {
+                print!("{}", app::asbuilt::asbuilt_text(&r.report));
+                if let Some(d) = &r.out {
+                    println!("wrote {}", d.display());
+                }
+            }
+            match &r.report.plan {
+                Some(p) if !p.feasible => Err(app::AppError::NoAnswer(format!(
+                    "no plan: {}",
+                    p.why.as_deref().unwrap_or("infeasible")
+                ))),
+                Some(p) if !p.valid => Err(app::AppError::Failed(
+                    "the plan is not confirmed by the direct simulation of the corrected section \
+                     (see the table above)"
+                        .into(),
+                )),
+                _ => Ok(()),
+            }
         }
         Command::Report { dir, open } => {
             let rep = app::report::report(&dir)?;

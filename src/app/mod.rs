@@ -1,6 +1,7 @@
 //! Orchestration: the only module that touches both files and physics. Reads study and offset
 //! files, runs the pure layers, writes results.
 
+pub mod asbuilt;
 pub mod check;
 pub mod finite;
 pub mod montecarlo;
@@ -8,6 +9,7 @@ pub mod report;
 pub mod run_dir;
 mod section_files;
 pub mod spans;
+pub mod survey;
 pub mod tolerance;
 
 use std::fmt::Write as _;
@@ -269,6 +271,7 @@ fn write_simulation(
         force,
         filtered,
         sim.window,
+        &[],
         &format!("{}: contact force, {which}", study.name),
     )
     .map_err(AppError::Failed)?;

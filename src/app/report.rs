@@ -560,6 +560,7 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
             &raw,
             &filt,
             window,
+            &[],
             &format!("{study}: contact force of the nominal section (no installation errors)"),
         )
         .map_err(fig_err("nominal_force.svg"))?;

@@ -12,13 +12,15 @@ use super::style::{
 /// Plot-area width in pixels used for decimation (the canvas less the axis label area).
 const PLOT_PX: usize = (WIDTH - 100) as usize;
 
-/// The nominal contact force along the section: raw (thin, dark, on top) and 20 Hz filtered
-/// (wide, light, below), the window shaded, contact losses (raw force ≤ 0) marked.
+/// The contact force along the section: raw (thin, dark, on top) and 20 Hz filtered (wide,
+/// light, below), the window shaded, contact losses (raw force ≤ 0) marked, and each force
+/// limit of `limits` (label, level [N]) as a dashed line across the window.
 pub fn nominal_force(
     x: &[f64],
     raw: &[f64],
     filtered: &[f64],
     window: (f64, f64),
+    limits: &[(String, f64)],
     title: &str,
 ) -> Result<String, String> {
     let mut svg = String::new();
@@ -48,11 +50,20 @@ pub fn nominal_force(
                 Key::Marker(NOMINAL_RED),
             ));
         }
+        for (label, _) in limits {
+            keys.push((label.clone(), Key::Dashed(NOMINAL_RED)));
+        }
         let (title_area, rest) = root.split_vertically(36);
         title_area.titled(title, ("sans-serif", 22)).map_err(err)?;
         let area = legend_strip(&rest, &keys)?;
         let (x0, x1) = (x[0], *x.last().unwrap_or(&1.0));
-        let (ylo, yhi) = range(raw.iter().chain(filtered).copied().chain([0.0]));
+        let (ylo, yhi) = range(
+            raw.iter()
+                .chain(filtered)
+                .copied()
+                .chain([0.0])
+                .chain(limits.iter().map(|l| l.1)),
+        );
         let mut chart = axes(
             &area,
             None,
@@ -81,6 +92,16 @@ pub fn nominal_force(
                     .map(|&x| TriangleMarker::new((x, 0.0), 5, NOMINAL_RED.filled())),
             )
             .map_err(err)?;
+        for &(_, level) in limits {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(window.0, level), (window.1, level)],
+                    8,
+                    5,
+                    NOMINAL_RED.stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
         root.present().map_err(err)?;
     }
     Ok(svg)

@@ -262,6 +262,7 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
         ("limit", "N"),
         ("margin", "N"),
         ("share", "-"),
+        ("support", "-"),
         ("x_m", "m"),
         ("offset_mm", "mm"),
         ("measured_mm", "mm"),
@@ -567,9 +568,15 @@ fn plan_text(s: &mut String, p: &PlanReport) {
     }
     let _ = writeln!(
         s,
-        "plan: clarabel {} ({} iterations in {} programmes, {:.3} s solve time; {} of {} force \
+        "plan: clarabel {} ({} iterations in {} programme{}, {:.3} s solve time; {} of {} force \
          records active)",
-        sv.status, sv.iterations, sv.solves, sv.solve_s, sv.active_records, sv.records
+        sv.status,
+        sv.iterations,
+        sv.solves,
+        if sv.solves == 1 { "" } else { "s" },
+        sv.solve_s,
+        sv.active_records,
+        sv.records
     );
     if !p.feasible {
         let _ = writeln!(s, "plan: INFEASIBLE: {}", p.why.as_deref().unwrap_or("?"));
@@ -585,9 +592,10 @@ fn plan_text(s: &mut String, p: &PlanReport) {
     let m = &p.margins;
     let _ = writeln!(
         s,
-        "{} supports to correct, total {:.2} mm (margins: contact {:.3} N, std {:.3} N, max {:.3} \
+        "{} support{} to correct, total {:.2} mm (margins: contact {:.3} N, std {:.3} N, max {:.3} \
          N, min {:.3} N)",
         p.adjustments.len(),
+        if p.adjustments.len() == 1 { "" } else { "s" },
         p.total_adjust_mm,
         m.loss_n,
         m.std_n,

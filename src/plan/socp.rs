@@ -457,7 +457,10 @@ pub fn plan(
     let mut bound = vec![settings.max_adjust_mm; nk];
     let ones = vec![1.0; nk];
     let infeasible = |prob: &Problem, why: String, bound: &[f64], report: &mut SolverReport| {
+        // the status reported stays the plan's (infeasible), not the std programme's
+        let status = report.status.clone();
         let smallest_std_n = prob.smallest_std(bound, report)?;
+        report.status = status;
         Ok(PlanOutcome::Infeasible {
             why,
             smallest_std_n,
@@ -495,8 +498,9 @@ pub fn plan(
             Some(x) => delta = x,
             None => {
                 let why = format!(
-                    "no corrections of at most {kmax} supports within ±{} mm found that meet every \
+                    "no corrections of at most {kmax} support{} within ±{} mm found that meet every \
                      limit with its margin (re-weighted L1 choice of the supports)",
+                    if kmax == 1 { "" } else { "s" },
                     settings.max_adjust_mm
                 );
                 return infeasible(&prob, why, &vec![settings.max_adjust_mm; nk], &mut report);
@@ -551,5 +555,31 @@ mod tests {
             );
             assert!((c.mean(&delta) - mean).abs() < 1e-9);
         }
+    }
+
+    /// A section that already meets every limit with its margin needs no correction: the L1
+    /// optimum is Δ = 0 (clarabel's answer is below the plan's zero, 0.001 mm, everywhere).
+    #[test]
+    fn plan_of_a_section_meeting_its_margins_is_empty() {
+        let sim = short();
+        let sur = AffineSurrogate::build(&sim);
+        let nk = sur.free_supports();
+        let d: Vec<f64> = (0..nk).map(|k| (k as f64 - 2.0) * 0.5e-3).collect();
+        let ind = sur.evaluate(&d).indicators;
+        let limits = SectionLimits {
+            std: Some(StdLimit::Abs(ind.std + 1.0)),
+            max_force_n: Some(ind.max + 1.0),
+            min_force_n: Some(ind.min - 1.0),
+            filtered: false,
+        };
+        let margins = Margins::new(&limits, Some(0.5), &ind);
+        let PlanOutcome::Planned(p) =
+            plan(&sur, &limits, &margins, &d, &PlanSettings::default()).unwrap()
+        else {
+            panic!("Δ = 0 is feasible");
+        };
+        assert!(p.adjust_m.iter().all(|&a| a == 0.0), "{:?}", p.adjust_m);
+        assert_eq!(p.total_m, 0.0);
+        assert_eq!(p.solver.status, "Solved");
     }
 }

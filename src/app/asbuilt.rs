@@ -555,12 +555,12 @@ pub fn asbuilt_text(r: &AsbuiltReport) -> String {
         }
     }
     if let Some(p) = &r.plan {
-        plan_text(&mut s, p);
+        plan_text(&mut s, p, &r.verdict);
     }
     s
 }
 
-fn plan_text(s: &mut String, p: &PlanReport) {
+fn plan_text(s: &mut String, p: &PlanReport, limits: &BTreeMap<&'static str, Judged>) {
     let sv = &p.solver;
     if sv.solves == 0 {
         let _ = writeln!(s, "plan: none needed, the section passes");
@@ -590,17 +590,23 @@ fn plan_text(s: &mut String, p: &PlanReport) {
         return;
     }
     let m = &p.margins;
+    let margins: Vec<String> = [
+        ("loss", "contact", m.loss_n),
+        ("std", "std", m.std_n),
+        ("max", "max", m.max_n),
+        ("min", "min", m.min_n),
+    ]
+    .iter()
+    .filter(|(k, _, _)| limits.contains_key(k))
+    .map(|(_, name, v)| format!("{name} {v:.3} N"))
+    .collect();
     let _ = writeln!(
         s,
-        "{} support{} to correct, total {:.2} mm (margins: contact {:.3} N, std {:.3} N, max {:.3} \
-         N, min {:.3} N)",
+        "{} support{} to correct, total {:.2} mm (margins kept: {})",
         p.adjustments.len(),
         if p.adjustments.len() == 1 { "" } else { "s" },
         p.total_adjust_mm,
-        m.loss_n,
-        m.std_n,
-        m.max_n,
-        m.min_n
+        margins.join(", ")
     );
     let _ = writeln!(
         s,

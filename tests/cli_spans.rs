@@ -13,6 +13,8 @@
 
 mod common;
 use common::{run, tmpdir};
+use serde_json::Value;
+use std::path::PathBuf;
 
 fn study_with(tag: &str, body: &str) -> (std::path::PathBuf, std::path::PathBuf) {
     let d = tmpdir(tag);
@@ -39,6 +41,27 @@ fn bad(tag: &str, body: &str, must: &[&str]) {
     }
     assert!(!out.exists(), "{tag}: output folder left behind");
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Runs `ocrtol spans` on a study of `body` with `samples` per layout (and `extra` options)
+/// into `DIR/out` and expects exit code 0: (DIR, stdout, spans.json).
+fn good(tag: &str, body: &str, samples: &str, extra: &[&str]) -> (PathBuf, String, Value) {
+    let (d, study) = study_with(tag, body);
+    let out = d.join("out");
+    let mut a = vec![
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        samples,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    a.extend_from_slice(extra);
+    let (code, stdout, stderr) = run(&a);
+    assert_eq!(code, 0, "{tag}: {stderr}");
+    let v =
+        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
+    (d, stdout, v)
 }
 
 #[test]
@@ -72,7 +95,8 @@ fn bad_spans_input_is_named() {
     bad(
         "toolong",
         "[spans]\nspan_m = [8.0, 800.0]",
-        &["spans.span_m", "800", "cannot fill the section"],
+        // the element, not the list (review: `spans.span_m = 800` for a list)
+        &["spans.span_m[1] = 800", "cannot fill the section"],
     );
     bad(
         "tooshort",
@@ -105,23 +129,13 @@ fn bad_spans_input_is_named() {
 #[test]
 fn a_layout_without_admissible_sigma_is_a_row() {
     // every nominal window std is above 1 N: no σ ≥ 0 is admissible (exit 3 for `tolerance`)
-    let (d, study) = study_with(
+    let (d, stdout, v) = good(
         "noanswer",
         "[limits]\nstd_max_n = 1.0\n[spans]\nspan_m = 8.0",
-    );
-    let out = d.join("out");
-    let (code, stdout, stderr) = run(&[
-        "spans",
-        study.to_str().unwrap(),
-        "--samples",
         "50",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{stderr}");
+        &[],
+    );
     assert!(stdout.contains("none: no admissible σ"), "{stdout}");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
     let l = &v["layouts"][0];
     assert!(l["sigma_star_mm"].is_null());
     assert!(
@@ -234,24 +248,15 @@ fn one_and_two_threads_give_the_same_files() {
 fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
     // the nominal std rises with the span over 6.5–7.5 m (1.35, 1.55, 2.05 N at 130 km/h): the
     // best of the range [6.5, 7.0] is its end 6.5 m, which is also the grid's end
-    let (d, study) = study_with(
+    let (d, stdout, v) = good(
         "edge",
         "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [6.5, 7.0, 7.5]\n\
          optimise = { parameter = \"span_m\", objective = \"nominal-std\", range = [6.5, 7.0] }",
+        "20",
+        &[],
     );
     let out = d.join("out");
-    let (code, stdout, stderr) = run(&[
-        "spans",
-        study.to_str().unwrap(),
-        "--samples",
-        "20",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("refinement not run"), "{stdout}");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
     let best = &v["best"];
     assert_eq!(best["evaluations"], 0);
     assert_eq!(best["value"], 6.5);
@@ -311,26 +316,15 @@ fn bad_values_are_named_by_their_spans_key() {
 fn a_neighbour_beyond_the_range_still_brackets() {
     // nominal std 5.09, 4.86, 5.12 N at 8.5, 9, 9.5 m (130 km/h): best in [9, 9.5] is 9 m,
     // and 8.5 m, outside the range, is worse
-    let (d, study) = study_with(
+    let (d, stdout, v) = good(
         "cut",
         "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [8.5, 9.0, 9.5]\n\
          optimise = { parameter = \"span_m\", objective = \"nominal-std\", range = [9.0, 9.5], \
          max_evaluations = 2 }",
-    );
-    let out = d.join("out");
-    let (code, stdout, stderr) = run(&[
-        "spans",
-        study.to_str().unwrap(),
-        "--samples",
         "20",
-        "--no-report",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{stderr}");
+        &["--no-report"],
+    );
     assert!(!stdout.contains("warning"), "{stdout}");
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("spans.json")).unwrap()).unwrap();
     let best = &v["best"];
     assert_eq!(best["evaluations"], 2, "{best}");
     assert_eq!(best["at_grid_edge"], false);

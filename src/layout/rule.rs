@@ -44,6 +44,10 @@ pub struct Case {
     /// Where the case comes from, for messages: `spans.span_m`, `spans.cases[2]`, …
     #[serde(skip)]
     pub origin: String,
+    /// The study key of the span value, for messages, when it is an element of a list
+    /// (`spans.span_m[1]`); None otherwise (and once the span is changed by [`Case::with`]).
+    #[serde(skip)]
+    pub span_key: Option<String>,
 }
 
 impl Case {
@@ -77,7 +81,10 @@ impl Case {
     pub fn with(&self, parameter: &str, v: f64) -> Case {
         let mut c = self.clone();
         match parameter {
-            "span_m" => c.span_m = v,
+            "span_m" => {
+                c.span_m = v;
+                c.span_key = None;
+            }
             "speed_kmh" => c.speed_kmh = v,
             k => {
                 if let Some(e) = c.set.iter_mut().find(|(n, _)| n == k) {
@@ -135,7 +142,8 @@ pub fn cases(base: &Study, spans: &SpansSettings) -> Result<Vec<Case>, ModelErro
             params.push((k.clone(), v.expand(&key)?));
         }
         let combos: usize = params.iter().map(|(_, v)| v.len()).product();
-        for &l in &ls {
+        let listed = matches!(spans.span_m, Some(crate::layout::settings::Values::List(_)));
+        for (i, &l) in ls.iter().enumerate() {
             for &v in &vs {
                 for k in 0..combos {
                     // mixed-radix digits of k, the last parameter fastest
@@ -151,6 +159,7 @@ pub fn cases(base: &Study, spans: &SpansSettings) -> Result<Vec<Case>, ModelErro
                         set,
                         fixed_counts: None,
                         origin: "spans.span_m".into(),
+                        span_key: listed.then(|| format!("spans.span_m[{i}]")),
                     });
                 }
             }
@@ -164,6 +173,7 @@ pub fn cases(base: &Study, spans: &SpansSettings) -> Result<Vec<Case>, ModelErro
             set: Vec::new(),
             fixed_counts: None,
             origin: origin.clone(),
+            span_key: None,
         };
         for (k, &v) in c {
             match k.as_str() {
@@ -301,7 +311,7 @@ pub fn layout_study(
     let key = if case.origin.starts_with("spans.cases") {
         format!("{}.span_m", case.origin)
     } else {
-        case.origin.clone()
+        case.span_key.clone().unwrap_or_else(|| case.origin.clone())
     };
     let l = case.span_m;
     if !(l.is_finite() && l > 0.0) {
@@ -451,6 +461,7 @@ mod tests {
             set: vec![("damping.beta".into(), 1.0)],
             fixed_counts: None,
             origin: "spans.cases[0]".into(),
+            span_key: None,
         };
         let e = layout_study(&Study::default(), &SpansSettings::default(), &c)
             .unwrap_err()

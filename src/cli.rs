@@ -50,6 +50,10 @@ pub enum Command {
         /// Print exactly one JSON object on stdout instead of the table.
         #[arg(long)]
         json: bool,
+        /// Replace the folder's study.resolved.toml even when it records a different study
+        /// that another command's result in the folder belongs to.
+        #[arg(long)]
+        force: bool,
     },
     /// The largest admissible σ of the support height errors and the ± tolerance to specify.
     Tolerance {

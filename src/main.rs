@@ -54,13 +54,14 @@ fn run(cli: Cli) -> Result<(), AppError> {
             offsets_mm,
             out,
             json,
+            force,
         } => {
             let s = app::load_study(&study)?;
             let offsets = offsets_mm
                 .as_deref()
-                .map(|p| app::read_offsets_mm(p).map(|o| (o, p.display().to_string())))
+                .map(app::read_offsets_mm)
                 .transpose()?;
-            let r = app::simulate(&s, offsets, out.as_deref())?;
+            let r = app::simulate(&s, offsets, out.as_deref(), force)?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
             } else if !quiet {

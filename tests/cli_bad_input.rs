@@ -1,7 +1,7 @@
 //! Source: the bad-input list.
 //! Setup: the `ocrtol` binary run on study and offsets files with one error each.
-//! Goal: exit code 2, one clear message on stderr that names the key (or line) and the value,
-//! and no output folder left behind.
+//! Goal: exit code 2, one clear message on stderr that names the key (or the file, its line and
+//! the support) and the value, and no output folder left behind.
 
 mod common;
 use common::{run, tmpdir};
@@ -113,32 +113,74 @@ fn bad_offsets(tag: &str, lines: &str, must: &[&str]) {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
+/// An offsets file of `values` (one per support) under a comment line and a blank line, so
+/// that the offset of support i stands on line i + 3 of the file.
+fn offsets_file(values: &[&str]) -> String {
+    format!("# offsets [mm]\n\n{}\n", values.join("\n"))
+}
+
+// Offsets errors name the file, the 1-based line of the file (review: the line number was
+// missing for range errors) and the support counted from 0; the files start with a comment
+// and a blank line, so a line number counting offsets instead of lines fails the tests.
+
 #[test]
 fn offsets_with_wrong_line_count() {
-    bad_offsets("count", "0\n1\n2\n0\n", &["4 values", "50"]);
+    bad_offsets(
+        "count",
+        &offsets_file(&["0", "1", "2", "0"]),
+        &["offsets.txt: last offset on line 6", "4 values", "50"],
+    );
+    let lines = vec!["0"; 51];
+    bad_offsets(
+        "count51",
+        &offsets_file(&lines),
+        &["offsets.txt: line 53 (support 50)", "51 values", "50"],
+    );
 }
 
 #[test]
 fn offsets_with_nan_or_text() {
     let mut lines = vec!["0"; 50];
     lines[7] = "NaN";
-    bad_offsets("nan", &lines.join("\n"), &["line 8", "NaN"]);
+    bad_offsets(
+        "nan",
+        &offsets_file(&lines),
+        &["offsets.txt: line 10 (support 7)", "NaN"],
+    );
     lines[7] = "1.5mm";
-    bad_offsets("text", &lines.join("\n"), &["line 8", "1.5mm"]);
+    bad_offsets(
+        "text",
+        &offsets_file(&lines),
+        &["offsets.txt: line 10 (support 7)", "1.5mm"],
+    );
 }
 
 #[test]
 fn offsets_on_end_support() {
     let mut lines = vec!["0"; 50];
     lines[49] = "2.0";
-    bad_offsets("end", &lines.join("\n"), &["support 49", "2 mm"]);
+    bad_offsets(
+        "end",
+        &offsets_file(&lines),
+        &["offsets.txt: line 52", "support 49", "2 mm"],
+    );
 }
 
 #[test]
 fn offsets_beyond_a_metre() {
     let mut lines = vec!["0"; 50];
     lines[7] = "1e300";
-    bad_offsets("huge", &lines.join("\n"), &["support 7", "1000 mm"]);
+    bad_offsets(
+        "huge",
+        &offsets_file(&lines),
+        &["offsets.txt: line 10", "support 7", "e300 mm", "1000 mm"],
+    );
+    lines[7] = "-1000.5";
+    bad_offsets(
+        "huge2",
+        &offsets_file(&lines),
+        &["offsets.txt: line 10", "support 7", "-1000.", "1000 mm"],
+    );
 }
 
 #[test]

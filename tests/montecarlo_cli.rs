@@ -2,7 +2,8 @@
 //! Setup: `ocrtol montecarlo` on the bundled paper study with fewer samples.
 //! Goal: (1) 1 and 2 threads give byte-identical samples.csv and the same summary.json apart
 //! from timings; (2) on the paper case the mean window std is at least the nominal std at each σ
-//! and p_loss does not decrease with σ; (3) bad options exit with code 2 and write nothing.
+//! and p_loss does not decrease with σ; (3) bad options exit with code 2, name the option (not
+//! the study file) and write nothing.
 
 mod common;
 use common::{run, tmpdir};
@@ -116,6 +117,9 @@ fn bad_options_exit_2_and_write_nothing() {
     let o = out.to_str().unwrap();
     for (args, must) in [
         (vec!["--sigma-mm", "-1"], "--sigma-mm = -1"),
+        // Above the 1000 mm bound of errors.sigma_mm: the option is named, not the study file
+        // (a reviewer got the study file blamed), and the value is shown short.
+        (vec!["--sigma-mm", "1,1e300"], "--sigma-mm = 1e300 mm"),
         (vec!["--samples", "0"], "--samples = 0"),
         (vec!["--method", "magic"], "magic"),
     ] {
@@ -124,6 +128,7 @@ fn bad_options_exit_2_and_write_nothing() {
         let (code, _, err) = run(&a);
         assert_eq!(code, 2, "{a:?}: {err}");
         assert!(err.contains(must), "{must:?} not in {err:?}");
+        assert!(!err.contains(".toml"), "{a:?} blames the study file: {err}");
         assert!(!out.exists(), "{a:?} left an output folder");
     }
     // An output folder that cannot be created: its parent is a file.

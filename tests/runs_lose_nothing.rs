@@ -5,7 +5,9 @@
 //! Goal: a finished result of a different study is never replaced without `--force` (exit 2,
 //! files untouched); a killed run leaves the earlier result untouched and `--resume` finishes
 //! it to a samples.csv byte-identical to an uninterrupted run; a second run on a folder in use
-//! exits 2 "folder in use"; `--samples 2000000000` exits 2 at once naming the memory.
+//! exits 2 "folder in use"; `--samples 2000000000` exits 2 at once naming the memory; a run
+//! that fails (exit 3) leaves no temporary folder; `simulate` does not replace the study record
+//! of another command's result without `--force`.
 
 mod common;
 use common::{run, tmpdir};
@@ -296,4 +298,99 @@ fn absurd_sample_count_exits_2_at_once_naming_the_memory() {
         assert!(t0.elapsed() < Duration::from_secs(10), "{cmd}: not at once");
         assert!(!out.exists(), "{cmd}: nothing is written");
     }
+}
+
+/// The `.partial-*` folders and hidden files of `dir`.
+fn partials(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".partial-") || n == ".lock")
+        .collect()
+}
+
+/// Source: review of issue 11 (a failed run left `DIR/.partial-tolerance/` behind).
+/// Setup: a finished `tolerance` result (300 samples) in a folder, then `tolerance --force`
+/// with 20 samples into it, which cannot certify p_loss_max = 0.01 (no admissible σ, exit 3).
+/// Goal: the failed run leaves no `.partial-*` folder (nor the lock), and the earlier result's
+/// files are byte-identical.
+#[test]
+fn failed_run_removes_its_temporary_folder_and_keeps_the_earlier_result() {
+    let d = tmpdir("failed");
+    let tol = |samples: &str, extra: &[&str]| {
+        let mut a = vec![
+            "-q",
+            "tolerance",
+            STUDY,
+            "--samples",
+            samples,
+            "--no-report",
+            "--out",
+            d.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        run(&a)
+    };
+    let (code, _, err) = tol("300", &[]);
+    assert_eq!(code, 0, "{err}");
+    let names = ["tolerance.json", "thresholds.csv", "study.resolved.toml"];
+    let before: Vec<Vec<u8>> = names.iter().map(|n| read(&d.join(n))).collect();
+
+    let (code, _, err) = tol("20", &["--force"]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("no admissible σ"), "{err}");
+    assert_eq!(partials(&d), Vec::<String>::new(), "left behind");
+    for (n, b) in names.iter().zip(&before) {
+        assert_eq!(&read(&d.join(n)), b, "{n} touched by the failed run");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Source: review of issue 11 (`simulate --out` into a tolerance result's folder replaced the
+/// shared study.resolved.toml, and `report` then showed the simulated study).
+/// Setup: a finished `tolerance` result (300 samples, so its resolved study differs from the
+/// bundled file's 10 000), then `simulate` of the bundled study into the same folder, of the
+/// folder's own study.resolved.toml, and of the bundled study with `--force`.
+/// Goal: the first simulate exits 2 naming study.resolved.toml, tolerance.json and `--force`,
+/// writing nothing (record byte-identical, no indicators.json); the rerun of the record itself
+/// is allowed (same resolved study); `--force` replaces the record.
+#[test]
+fn simulate_does_not_replace_another_commands_study_record() {
+    let d = tmpdir("record");
+    let o = d.to_str().unwrap();
+    let (code, _, err) = run(&[
+        "-q",
+        "tolerance",
+        STUDY,
+        "--samples",
+        "300",
+        "--no-report",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rec = d.join("study.resolved.toml");
+    let record = read(&rec);
+
+    let (code, _, err) = run(&["-q", "simulate", STUDY, "--out", o]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("study.resolved.toml")
+            && err.contains("tolerance.json")
+            && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(read(&rec), record, "record replaced");
+    assert!(!d.join("indicators.json").exists(), "something was written");
+
+    let copy = d.join("copy.toml");
+    std::fs::copy(&rec, &copy).unwrap();
+    let (code, _, err) = run(&["-q", "simulate", copy.to_str().unwrap(), "--out", o]);
+    assert_eq!(code, 0, "the folder's own study is refused: {err}");
+    assert!(d.join("indicators.json").exists());
+
+    let (code, _, err) = run(&["-q", "simulate", STUDY, "--out", o, "--force"]);
+    assert_eq!(code, 0, "{err}");
+    assert_ne!(read(&rec), record, "--force did not replace the record");
+    std::fs::remove_dir_all(&d).unwrap();
 }

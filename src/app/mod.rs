@@ -90,35 +90,73 @@ pub fn load_study(path: &Path) -> Result<Study, AppError> {
     Ok(study)
 }
 
+/// An offsets file as read: the offsets [m] and where each one stands.
+#[derive(Debug, Clone)]
+pub struct OffsetsFile {
+    /// The file as named on the command line.
+    pub path: String,
+    /// The offsets [m], one per support from support 0.
+    pub values: Vec<f64>,
+    /// The 1-based line of the file of each offset.
+    pub lines: Vec<usize>,
+}
+
 /// Reads support offsets [mm], one number per line (blank lines and `#` comments skipped),
-/// and returns them in metres.
-pub fn read_offsets_mm(path: &Path) -> Result<Vec<f64>, AppError> {
+/// and returns them in metres with their line numbers.
+pub fn read_offsets_mm(path: &Path) -> Result<OffsetsFile, AppError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         AppError::BadInput(format!("cannot read offsets file {}: {e}", path.display()))
     })?;
-    parse_offsets_mm(&text).map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))
+    let (values, lines) = parse_offsets_mm(&text)
+        .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
+    Ok(OffsetsFile {
+        path: path.display().to_string(),
+        values,
+        lines,
+    })
 }
 
-/// Parses offsets [mm] one per line; returns metres. Errors name the line and the value.
-pub fn parse_offsets_mm(text: &str) -> Result<Vec<f64>, String> {
+/// Parses offsets [mm] one per line; returns metres and the 1-based line of each. Errors name
+/// the line, the support and the value.
+pub fn parse_offsets_mm(text: &str) -> Result<(Vec<f64>, Vec<usize>), String> {
     let mut out = Vec::new();
+    let mut lines = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let t = line.split('#').next().unwrap_or("").trim();
         if t.is_empty() {
             continue;
         }
-        let v: f64 = t
-            .parse()
-            .map_err(|_| format!("line {}: {t:?} is not a number (offset in mm)", i + 1))?;
+        let k = out.len();
+        let v: f64 = t.parse().map_err(|_| {
+            format!(
+                "line {} (support {k}): {t:?} is not a number (offset in mm)",
+                i + 1
+            )
+        })?;
         if !v.is_finite() {
             return Err(format!(
-                "line {}: offset {t:?} must be a finite number of mm",
+                "line {} (support {k}): offset {t:?} must be a finite number of mm",
                 i + 1
             ));
         }
         out.push(v * 1e-3);
+        lines.push(i + 1);
     }
-    Ok(out)
+    Ok((out, lines))
+}
+
+/// Where an error about the offsets of a file stands: `line L` of the offset of support `i`
+/// (for a count error, the first offset too many or the last one there is).
+fn offsets_where(f: &OffsetsFile, support: Option<usize>, supports: usize) -> String {
+    let n = f.values.len();
+    match support.and_then(|i| f.lines.get(i)) {
+        Some(l) => format!("line {l}"),
+        None if n > supports => format!("line {} (support {supports})", f.lines[supports]),
+        None => match f.lines.last() {
+            Some(l) => format!("last offset on line {l}"),
+            None => "no offsets".into(),
+        },
+    }
 }
 
 /// Result of `ocrtol simulate` (indicators.json, and the `--json` output).
@@ -149,29 +187,37 @@ pub struct SimulateReport {
     pub window_m: (f64, f64),
 }
 
-/// Runs one simulation and optionally writes its outputs to `out`.
+/// Runs one simulation and optionally writes its outputs to `out`. Refuses (exit code 2)
+/// to replace a study.resolved.toml there that another command's result belongs to and that
+/// records a different resolved study, unless `force`.
 pub fn simulate(
     study: &Study,
-    offsets: Option<(Vec<f64>, String)>,
+    offsets: Option<OffsetsFile>,
     out: Option<&Path>,
+    force: bool,
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
+    if let Some(f) = &offsets {
+        sim.check_offsets_at(&f.values).map_err(|(i, e)| {
+            AppError::BadInput(format!(
+                "{}: {}: {e}",
+                f.path,
+                offsets_where(f, i, sim.supports())
+            ))
+        })?;
+    }
     let (offsets, source) = match offsets {
-        Some((o, file)) => (o, Some(file)),
+        Some(f) => (f.values, Some(f.path)),
         None => (vec![0.0; sim.supports()], None),
     };
-    sim.check_offsets(&offsets).map_err(|e| {
-        AppError::BadInput(match &source {
-            Some(f) => format!("{f}: {e}"),
-            None => e.to_string(),
-        })
-    })?;
     let _lock = match out {
         Some(dir) => {
             ensure_writable_dir(dir)
                 .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-            Some(run_dir::lock(dir)?)
+            let lock = run_dir::lock(dir)?;
+            run_dir::check_record(dir, "simulate", &study_hash(study, Some(&sim)), force)?;
+            Some(lock)
         }
         None => None,
     };
@@ -378,6 +424,16 @@ pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> indicatif::Pro
     b
 }
 
+/// `n` and the noun, singular for 1: `count(1, "sample")` is "1 sample", else "n samples".
+pub(crate) fn count(n: impl Into<u64>, noun: &str) -> String {
+    let n = n.into();
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// Version of this tool, as result files record it.
 pub(crate) const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -462,6 +518,9 @@ struct Derived {
     note: Option<&'static str>,
 }
 
+/// Where the `[derived]` part of study.resolved.toml starts (the end of the study's TOML).
+pub(crate) const DERIVED_MARK: &str = "\n# Derived by ocrtol";
+
 /// The `[derived]` table (with its comment) of a study, from its simulator where there is one.
 fn derived_toml(study: &Study, sim: Option<&Simulator>) -> String {
     let d = match sim {
@@ -512,7 +571,7 @@ fn derived_toml(study: &Study, sim: Option<&Simulator>) -> String {
         toml::Value::try_from(&d).expect("derived values serialise"),
     );
     format!(
-        "\n# Derived by ocrtol from the study above, for reading: ignored when this file is read\n\
+        "{DERIVED_MARK} from the study above, for reading: ignored when this file is read\n\
          # back (the tool derives them afresh).\n{}",
         toml::to_string(&t).expect("derived values serialise")
     )

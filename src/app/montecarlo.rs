@@ -89,9 +89,12 @@ fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
     let mut s = super::with_samples(study, o.samples)?;
     if let Some(list) = &o.sigma_mm {
         for &v in list {
-            if !(v.is_finite() && v >= 0.0) {
+            // The same range as `errors.sigma_mm` (src/study/errors.rs), checked here so the
+            // error names the option, not the study file.
+            if !(v.is_finite() && (0.0..=1000.0).contains(&v)) {
                 return Err(AppError::BadInput(format!(
-                    "--sigma-mm = {v}: every σ must be a finite number ≥ 0 mm"
+                    "--sigma-mm = {} mm: every σ must be a finite number in [0, 1000] mm",
+                    option_number(v)
                 )));
             }
         }
@@ -102,6 +105,15 @@ fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
     }
     s.validate()?;
     Ok(s)
+}
+
+/// A number of the command line as an error message shows it: short (`1e300`, not 301 digits).
+fn option_number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// Header of samples.csv: one row per σ and sample, units in the names.
@@ -390,7 +402,43 @@ fn restore(
 /// (exit 2) to replace the finished result of a different resolved study unless `force`.
 /// While it goes, the finished cases are in the temporary folder's samples.in-progress.csv and
 /// summary.in-progress.json (`complete: false`), from which `resume` continues.
+/// A run that fails (exit code 1 or 3) after finishing σ cases keeps them in the temporary
+/// folder and says that `--resume` continues it; otherwise the temporary folder is removed.
 pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), AppError> {
+    let mut taken = None;
+    run(study, o, &mut taken).map_err(|e| match (&e, taken) {
+        (AppError::Failed(m) | AppError::NoAnswer(m), Some((work, identity))) => {
+            match resumable(&work, &identity) {
+                Ok(p) if !p.cases.is_empty() => {
+                    let note = format!(
+                        "{m}. The {} finished σ case{} of this run {} kept in {}: rerun the same \
+                         command with --resume to continue from {}",
+                        p.cases.len(),
+                        if p.cases.len() == 1 { "" } else { "s" },
+                        if p.cases.len() == 1 { "is" } else { "are" },
+                        work.display(),
+                        if p.cases.len() == 1 { "it" } else { "them" },
+                    );
+                    if matches!(e, AppError::Failed(_)) {
+                        AppError::Failed(note)
+                    } else {
+                        AppError::NoAnswer(note)
+                    }
+                }
+                _ => e,
+            }
+        }
+        _ => e,
+    })
+}
+
+/// [`montecarlo`]; sets `taken` to the temporary folder and the run's identity once it has
+/// taken the output folder.
+fn run(
+    study: &Study,
+    o: &McOptions,
+    taken: &mut Option<(PathBuf, super::run_dir::Identity)>,
+) -> Result<(McSummary, PathBuf), AppError> {
     let t0 = Instant::now();
     let study = check_options(study, o)?;
     let n = study.errors.samples;
@@ -409,8 +457,11 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
             serde_json::to_value(o.method).expect("method serialises"),
         ),
     ];
-    let rd = super::run_dir::take(&dir, "montecarlo", SUMMARY, &identity, o.force, o.resume)?;
+    // A failed run keeps its finished cases (the progress file) for --resume.
+    let rd = super::run_dir::take(&dir, "montecarlo", SUMMARY, &identity, o.force, o.resume)?
+        .keep_when_holding(PROGRESS);
     let work = rd.work.clone();
+    *taken = Some((work.clone(), identity.clone()));
     let prog = if o.resume {
         match resumable(&work, &identity) {
             Ok(p) => Some(p),

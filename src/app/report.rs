@@ -188,9 +188,9 @@ fn tol_section(j: &Json) -> Result<String, InputError> {
     h.push_str("</table>\n");
     let _ = writeln!(
         h,
-        "<p>Samples whose thresholds needed direct simulation: {} ({} runs).</p>",
+        "<p>Samples whose thresholds needed direct simulation: {} ({}).</p>",
         j.num("direct_samples")?,
-        j.num("direct_runs")?
+        super::count(j.num("direct_runs")? as u64, "run")
     );
     Ok(h)
 }

@@ -133,13 +133,80 @@ pub fn differs(stored: &serde_json::Value, want: &Identity) -> Option<String> {
 }
 
 /// A results folder taken by a run: locked, checked, with its temporary folder.
+///
+/// When dropped without [`finish`](Self::finish) (the run failed), the temporary folder is
+/// removed, unless it holds the file set by [`keep_when_holding`](Self::keep_when_holding)
+/// (what `montecarlo --resume` continues from). A killed run leaves it as it was.
 #[derive(Debug)]
 pub struct RunDir {
     /// The results folder.
     pub dir: PathBuf,
     /// The temporary folder the run writes to.
     pub work: PathBuf,
+    keep_with: Option<&'static str>,
     _lock: Lock,
+}
+
+impl Drop for RunDir {
+    fn drop(&mut self) {
+        // After `finish` the folder is gone already; the lock is released after this (fields
+        // drop after `drop`), so no other run sees the folder half removed.
+        if self.keep_with.is_some_and(|f| self.work.join(f).exists()) {
+            return;
+        }
+        let _ = std::fs::remove_dir_all(&self.work);
+    }
+}
+
+/// The finished-result file of each command that writes `study.resolved.toml`.
+const RESULTS: [(&str, &str); 4] = [
+    ("montecarlo", "summary.json"),
+    ("tolerance", "tolerance.json"),
+    ("spans", "spans.json"),
+    ("simulate", "indicators.json"),
+];
+
+/// The `study_hash` of the study recorded in `dir/study.resolved.toml` (its TOML without the
+/// header comment and the `[derived]` table, as [`super::study_hash`] hashes it); None when
+/// there is no such file.
+pub fn recorded_study_hash(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join("study.resolved.toml")).ok()?;
+    let mut body = text.as_str();
+    while body.starts_with('#') {
+        body = body.split_once('\n').map_or("", |(_, rest)| rest);
+    }
+    let body = body.find(super::DERIVED_MARK).map_or(body, |i| &body[..i]);
+    Some(fnv_hex(body))
+}
+
+/// Refuses (exit code 2) a `command` run of the resolved study `hash` that would replace the
+/// study record `dir/study.resolved.toml` of a different resolved study while another
+/// command's finished result in `dir` belongs to it (its report, and a rerun from the record,
+/// would then show the wrong study), unless `force`.
+pub fn check_record(dir: &Path, command: &str, hash: &str, force: bool) -> Result<(), AppError> {
+    if force {
+        return Ok(());
+    }
+    let Some(there) = recorded_study_hash(dir) else {
+        return Ok(());
+    };
+    let others: Vec<String> = RESULTS
+        .iter()
+        .filter(|(c, f)| *c != command && dir.join(f).exists())
+        .map(|(c, f)| format!("{f} ({c})"))
+        .collect();
+    if there == hash || others.is_empty() {
+        return Ok(());
+    }
+    Err(AppError::BadInput(format!(
+        "output folder {}: its study.resolved.toml records a different resolved study \
+         (study_hash {there} there, {hash} for this `{command}` run), the study of {} in it; \
+         this run would replace that record, and `ocrtol report` would show the wrong study. \
+         Nothing was changed. To keep it, write this run elsewhere with --out; to replace the \
+         record anyway, add --force",
+        dir.display(),
+        others.join(", ")
+    )))
 }
 
 /// Creates and locks `dir` for `command`, whose finished result is `json` (its last file).
@@ -193,6 +260,7 @@ pub fn take(
     Ok(RunDir {
         dir: dir.to_path_buf(),
         work,
+        keep_with: None,
         _lock: lock,
     })
 }
@@ -218,6 +286,12 @@ pub fn reset(work: &Path) -> Result<(), AppError> {
 }
 
 impl RunDir {
+    /// Keeps the temporary folder when the run fails while it holds `file`.
+    pub fn keep_when_holding(mut self, file: &'static str) -> Self {
+        self.keep_with = Some(file);
+        self
+    }
+
     /// Moves the finished files of the temporary folder into the results folder: first the
     /// earlier `json` of this command and its files in `stale` that this run did not write are
     /// removed, then every file is renamed in, `json` last; the temporary folder is removed.
@@ -285,5 +359,46 @@ pub fn samples_key(option: Option<usize>) -> &'static str {
         "--samples"
     } else {
         "errors.samples"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Source: review of issue 11 (a failed run left `DIR/.partial-<command>/` behind; a failed
+    //! `montecarlo` must keep what `--resume` continues from).
+    //! Setup: a folder taken, a file written to its temporary folder, the run dropped without
+    //! `finish` (a failure), once plain, once keeping on `progress.json` with and without it.
+    //! Goal: the temporary folder is removed, except when it holds the file to keep it by;
+    //! the lock is released in every case.
+    use super::*;
+
+    fn fresh(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("ocrtol-rundir-{}-{tag}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    #[test]
+    fn failed_run_removes_its_temporary_folder_unless_it_holds_the_kept_file() {
+        for (tag, keep, progress, kept) in [
+            ("plain", false, true, false),
+            ("keep-absent", true, false, false),
+            ("keep-present", true, true, true),
+        ] {
+            let d = fresh(tag);
+            let mut rd = take(&d, "montecarlo", "summary.json", &Vec::new(), false, false).unwrap();
+            if keep {
+                rd = rd.keep_when_holding("progress.json");
+            }
+            let work = rd.work.clone();
+            std::fs::write(work.join("samples.in-progress.csv"), "x").unwrap();
+            if progress {
+                std::fs::write(work.join("progress.json"), "{}").unwrap();
+            }
+            drop(rd);
+            assert_eq!(work.exists(), kept, "{tag}");
+            assert!(!d.join(LOCK).exists(), "{tag}: lock left");
+            std::fs::remove_dir_all(&d).unwrap();
+        }
     }
 }

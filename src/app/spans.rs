@@ -462,11 +462,11 @@ fn cell(v: Option<f64>, digits: usize) -> String {
 /// Human-readable answer.
 pub fn spans_table(r: &SpansReport) -> String {
     let mut t = format!(
-        "study {}: {} layouts ({} distinct), {} samples each (seed {}), {} indicators\n",
+        "study {}: {} ({} distinct), {} each (seed {}), {} indicators\n",
         r.study,
-        r.layouts.len(),
+        super::count(r.layouts.len() as u64, "layout"),
         r.distinct_layouts,
-        r.samples,
+        super::count(r.samples as u64, "sample"),
         r.seed,
         r.indicators
     );

@@ -766,9 +766,9 @@ fn write_results(
 /// Human-readable answer.
 pub fn tolerance_table(r: &ToleranceReport) -> String {
     let mut t = format!(
-        "study {}: {} samples (seed {}), {} indicators, {:.0} % one-sided confidence\n",
+        "study {}: {} (seed {}), {} indicators, {:.0} % one-sided confidence\n",
         r.study,
-        r.samples,
+        super::count(r.samples as u64, "sample"),
         r.seed,
         r.indicators,
         r.confidence * 100.0
@@ -862,16 +862,19 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
         Some(k) => {
             let _ = writeln!(
                 t,
-                "root search (argmin Brent, tolerance {:.3} mm): {k} Monte Carlo runs; total {:.1} s",
+                "root search (argmin Brent, tolerance {:.3} mm): {}; total {:.1} s",
                 SEARCH_TOL * 1e3,
+                super::count(k as u64, "Monte Carlo run"),
                 r.elapsed_s
             );
         }
         None => {
             let _ = writeln!(
                 t,
-                "thresholds needing direct simulation: {} samples, {} runs; total {:.1} s",
-                r.direct_samples, r.direct_runs, r.elapsed_s
+                "thresholds needing direct simulation: {}, {}; total {:.1} s",
+                super::count(r.direct_samples as u64, "sample"),
+                super::count(r.direct_runs as u64, "run"),
+                r.elapsed_s
             );
         }
     }

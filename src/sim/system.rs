@@ -317,38 +317,60 @@ impl Simulator {
     /// Checks a vector of support offsets [m]: one per support, finite, zero at both ends.
     /// Checks support offsets [m]: one per support, finite, |δ| ≤ 1 m, end supports 0.
     pub fn check_offsets(&self, offsets: &[f64]) -> Result<(), SimError> {
+        self.check_offsets_at(offsets).map_err(|(_, e)| e)
+    }
+
+    /// [`check_offsets`](Self::check_offsets), with the support (counted from 0) an error is
+    /// about (None for a wrong count).
+    pub fn check_offsets_at(&self, offsets: &[f64]) -> Result<(), (Option<usize>, SimError)> {
         let n = self.supports();
         if offsets.len() != n {
-            return Err(SimError::Invalid {
-                key: "offsets".into(),
-                value: format!("{} values", offsets.len()),
-                why: format!("need one offset per support: {n}"),
-            });
+            return Err((
+                None,
+                SimError::Invalid {
+                    key: "offsets".into(),
+                    value: format!("{} values", offsets.len()),
+                    why: format!("need one offset per support: {n}"),
+                },
+            ));
         }
         for (i, &d) in offsets.iter().enumerate() {
             if !d.is_finite() {
-                return Err(SimError::Invalid {
-                    key: format!("offset of support {i} (counted from 0)"),
-                    value: d.to_string(),
-                    why: "must be a finite number".into(),
-                });
+                return Err((
+                    Some(i),
+                    SimError::Invalid {
+                        key: format!("offset of support {i} (counted from 0)"),
+                        value: d.to_string(),
+                        why: "must be a finite number".into(),
+                    },
+                ));
             }
             if d.abs() > MAX_OFFSET_M {
-                return Err(SimError::Invalid {
-                    key: format!("offset of support {i} (counted from 0)"),
-                    value: format!("{} mm", d * 1e3),
-                    why: "must be within ±1000 mm (a support height error, not a survey datum)"
-                        .into(),
-                });
+                return Err((
+                    Some(i),
+                    SimError::Invalid {
+                        key: format!("offset of support {i} (counted from 0)"),
+                        value: if d.abs() < 1e4 {
+                            format!("{} mm", d * 1e3)
+                        } else {
+                            format!("{:e} mm", d * 1e3)
+                        },
+                        why: "must be within ±1000 mm (a support height error, not a survey datum)"
+                            .into(),
+                    },
+                ));
             }
         }
         for i in [0, n - 1] {
             if offsets[i] != 0.0 {
-                return Err(SimError::Invalid {
-                    key: format!("offset of support {i} (end support, counted from 0)"),
-                    value: format!("{} mm", offsets[i] * 1e3),
-                    why: "the end supports are fixed: must be 0".into(),
-                });
+                return Err((
+                    Some(i),
+                    SimError::Invalid {
+                        key: format!("offset of support {i} (end support, counted from 0)"),
+                        value: format!("{} mm", offsets[i] * 1e3),
+                        why: "the end supports are fixed: must be 0".into(),
+                    },
+                ));
             }
         }
         Ok(())

@@ -99,9 +99,10 @@ pub fn sigma_star(
             return Err(ToleranceError::NoAdmissible {
                 limit: c.key().into(),
                 why: format!(
-                    "an admissible probability of {p} cannot be certified with {n} samples at {} % \
-                     confidence: even no failure gives an upper bound of {u0:.2e}; use at least \
-                     {need} samples",
+                    "an admissible probability of {p} cannot be certified with {n} sample{} at \
+                     {} % confidence: even no failure gives an upper bound of {u0:.2e}; use at \
+                     least {need} samples",
+                    if n == 1 { "" } else { "s" },
                     criteria.confidence * 100.0
                 ),
             });

@@ -224,8 +224,12 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     let survey = read_survey(&o.survey, &sim.rail.section.support_x)?;
     let rd = match &o.out {
         Some(dir) => {
+            let hash = super::study_hash(study, Some(&sim));
+            if dir.is_dir() {
+                super::run_dir::check_record(dir, "asbuilt", &hash, o.force)?;
+            }
             let identity: super::run_dir::Identity = vec![
-                ("study_hash", super::study_hash(study, Some(&sim)).into()),
+                ("study_hash", hash.into()),
                 ("survey_hash", survey_hash(&survey).into()),
             ];
             Some(super::run_dir::take(

@@ -159,11 +159,12 @@ impl Drop for RunDir {
 }
 
 /// The finished-result file of each command that writes `study.resolved.toml`.
-const RESULTS: [(&str, &str); 4] = [
+const RESULTS: [(&str, &str); 5] = [
     ("montecarlo", "summary.json"),
     ("tolerance", "tolerance.json"),
     ("spans", "spans.json"),
     ("simulate", "indicators.json"),
+    ("asbuilt", "verdict.json"),
 ];
 
 /// The `study_hash` of the study recorded in `dir/study.resolved.toml` (its TOML without the

@@ -7,13 +7,14 @@
 //! replaced, each followed by the same running max over the batch so that nothing is optimised
 //! away.
 
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group, criterion_main};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::sampling::standard_draws;
 use ocrtol::study::ErrorSettings;
 use ocrtol::surrogate::AffineSurrogate;
+use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();

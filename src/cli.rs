@@ -113,6 +113,13 @@ pub enum Command {
         /// (with --force: start afresh when it cannot).
         #[arg(long)]
         resume: bool,
+        /// Also estimate P(contact loss) (and of the max / min force limits) per σ by
+        /// importance sampling on the affine map (normal errors only).
+        #[arg(long)]
+        rare_events: bool,
+        /// Importance-sampling draws per σ and limit (with --rare-events).
+        #[arg(long, default_value_t = 10_000)]
+        is_samples: usize,
         /// Do not write the figures and report.html at the end.
         #[arg(long)]
         no_report: bool,

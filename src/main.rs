@@ -143,6 +143,8 @@ fn run(cli: Cli) -> Result<(), AppError> {
             threads,
             force,
             resume,
+            rare_events,
+            is_samples,
             no_report,
         } => {
             set_threads(threads)?;
@@ -150,6 +152,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let opts = McOptions {
                 force,
                 resume,
+                rare_events: rare_events.then_some(is_samples),
                 samples,
                 sigma_mm,
                 method: match method {

@@ -13,6 +13,7 @@ use crate::report::files::write_atomic;
 use crate::sim::{Indicators, Simulator};
 use crate::study::{ErrorSettings, Study};
 use crate::surrogate::montecarlo::{CaseSummary, sample_offsets, summarize};
+use crate::surrogate::rare::StudyEvents;
 use crate::surrogate::{AffineSurrogate, CaseResult, Method, SampleMethod, SampleResult, run_case};
 
 /// Options of the command line that override the study.
@@ -35,6 +36,8 @@ pub struct McOptions {
     pub force: bool,
     /// Continue an interrupted run of the same resolved study from its finished σ cases.
     pub resume: bool,
+    /// Importance-sampling draws per σ of the rare-event estimates (None: none).
+    pub rare_events: Option<usize>,
 }
 
 /// summary.json (and the `--json` output).
@@ -104,6 +107,22 @@ fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
         s.errors.sigma_mm = list.clone();
     }
     s.validate()?;
+    if o.rare_events.is_some() && s.errors.distribution != crate::study::Distribution::Normal {
+        return Err(AppError::BadInput(format!(
+            "--rare-events: rare-event estimation needs normal support errors (errors.distribution \
+             = \"normal\"), the study has {:?}: the importance sampling is exact only for the \
+             normal model",
+            serde_json::to_value(s.errors.distribution)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default()
+        )));
+    }
+    if o.rare_events == Some(0) {
+        return Err(AppError::BadInput(
+            "--is-samples = 0: need at least 1 importance-sampling draw".into(),
+        ));
+    }
     Ok(s)
 }
 
@@ -274,6 +293,15 @@ fn summary_units() -> super::Units {
         ("p_loss_any", "-"),
         ("frac_std_below_nominal", "-"),
         ("elapsed_s", "s"),
+        ("p_loss_is", "-"),
+        ("p_loss_bounds", "-"),
+        ("p_max_is", "-"),
+        ("p_max_bounds", "-"),
+        ("p_min_is", "-"),
+        ("p_min_bounds", "-"),
+        ("is_samples", "-"),
+        ("is_touch_before_range", "-"),
+        ("is_s", "s"),
     ]));
     u
 }
@@ -604,6 +632,22 @@ fn run(
     bar.finish_and_clear();
     drop(samples_w);
     drop(exact_w);
+    if let Some(n_is) = o.rare_events {
+        let l = &study.limits;
+        let events = StudyEvents::new(
+            &sur,
+            l.max_force_n,
+            l.min_force_n,
+            l.indicators == crate::study::JudgedIndicators::Filtered,
+        );
+        let bar = progress_bar(summary.cases.len() as u64, "σ cases", o.progress);
+        bar.set_message("rare events (importance sampling)");
+        for c in &mut summary.cases {
+            c.rare = Some(events.case(c.sigma_mm * 1e-3, n_is, study.errors.seed));
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+    }
     summary.complete = true;
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     super::finite::check(SUMMARY, &summary)?;
@@ -696,10 +740,69 @@ pub fn summary_table(s: &McSummary) -> String {
             ],
         );
     }
+    if s.cases.iter().any(|c| c.rare.is_some()) {
+        t.push_str(&rare_table(&s.cases));
+    }
     let _ = writeln!(
         t,
         "total {:.1} s (surrogate build {:.2} s)",
         s.elapsed_s, s.surrogate.build_s
     );
+    t
+}
+
+/// The rare-event lines of the table: P(loss) by importance sampling beside its bounds and the
+/// plain Monte Carlo estimate.
+fn rare_table(cases: &[CaseSummary]) -> String {
+    let mut t = String::from(
+        "contact loss in the window on the affine map, importance sampling (normal errors):\n",
+    );
+    let _ = writeln!(
+        t,
+        "{:>9} {:>12} {:>10} {:>25} {:>25} {:>9} {:>8} {:>7}",
+        "σ [mm]",
+        "p_loss_is",
+        "std error",
+        "95 % CI",
+        "bounds [max P_t, ΣP_t]",
+        "p_loss MC",
+        "draws",
+        "time"
+    );
+    for c in cases {
+        let Some(r) = &c.rare else { continue };
+        let e = &r.p_loss_is;
+        let _ = writeln!(
+            t,
+            "{:>9} {:>12.4e} {:>10.2e} {:>25} {:>25} {:>9.4} {:>8} {:>6.2}s",
+            c.sigma_mm,
+            e.estimate,
+            e.std_error,
+            format!("[{:.3e}, {:.3e}]", e.ci.0, e.ci.1),
+            format!("[{:.3e}, {:.3e}]", r.p_loss_bounds.0, r.p_loss_bounds.1),
+            c.p_loss,
+            r.is_samples,
+            r.is_s
+        );
+        for (name, est, b) in [
+            ("max", r.p_max_is, r.p_max_bounds),
+            ("min", r.p_min_is, r.p_min_bounds),
+        ] {
+            if let (Some(e), Some(b)) = (est, b) {
+                let _ = writeln!(
+                    t,
+                    "{:>9} {name}: {:.4e} ± {:.2e} (95 % CI [{:.3e}, {:.3e}], bounds [{:.3e}, {:.3e}])",
+                    "", e.estimate, e.std_error, e.ci.0, e.ci.1, b.0, b.1
+                );
+            }
+        }
+        if r.is_touch_before_range > 0 {
+            let _ = writeln!(
+                t,
+                "{:>9} run-in check: {} of {} draws also touch zero before the window (not part of the event)",
+                "", r.is_touch_before_range, r.is_samples
+            );
+        }
+    }
     t
 }

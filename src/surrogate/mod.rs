@@ -4,6 +4,7 @@
 pub mod affine;
 pub mod directional;
 pub mod montecarlo;
+pub mod rare;
 mod rows;
 pub mod section_rows;
 

@@ -119,6 +119,10 @@ pub struct CaseSummary {
     pub frac_std_below_nominal: f64,
     /// Wall time of the case [s].
     pub elapsed_s: f64,
+    /// Rare-event estimates on the affine map (`montecarlo --rare-events`), flattened into the
+    /// case: `p_loss_is`, `p_loss_bounds`, ….
+    #[serde(flatten)]
+    pub rare: Option<super::rare::RareCase>,
 }
 
 /// Relative margin below the nominal std that counts as "below": the surrogate and the direct
@@ -155,5 +159,6 @@ pub fn summarize(case: &CaseResult, nominal_std: f64) -> CaseSummary {
             .count() as f64
             / n as f64,
         elapsed_s: case.elapsed_s,
+        rare: None,
     }
 }

@@ -662,6 +662,9 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
                 ),
             });
         }
+        if let Some(f) = rare_figure(j)? {
+            figs.push(f);
+        }
     }
     if let Some((j, Some(curves), thr)) =
         r.tol.as_ref().map(|(j, t, c)| (j, c.as_ref(), t.as_ref()))
@@ -722,4 +725,45 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         page: p,
         figures: written,
     })
+}
+
+/// P(loss) against σ when summary.json holds the rare-event estimates (`montecarlo
+/// --rare-events`).
+fn rare_figure(j: &Json) -> Result<Option<Figure>, AppError> {
+    let mut pts = Vec::new();
+    for (i, c) in j.arr("cases").map_err(bad)?.iter().enumerate() {
+        if c.get("p_loss_is").is_none() {
+            continue;
+        }
+        let n = |f: &str| j.num(&format!("cases/{i}/{f}")).map_err(bad);
+        let p = n("p_loss")?;
+        pts.push(crate::report::rare_figure::RarePoint {
+            sigma_mm: n("sigma_mm")?,
+            is: (
+                n("p_loss_is/estimate")?,
+                n("p_loss_is/ci/0")?,
+                n("p_loss_is/ci/1")?,
+            ),
+            bounds: (n("p_loss_bounds/0")?, n("p_loss_bounds/1")?),
+            mc: (p > 0.0).then_some((p, n("p_loss_ci/0")?, n("p_loss_ci/1")?)),
+        });
+    }
+    if pts.iter().all(|p| p.is.0 <= 0.0) {
+        return Ok(None);
+    }
+    let svg = crate::report::rare_figure::rare_events(
+        &pts,
+        "Contact loss in the window: importance sampling on the affine map",
+    )
+    .map_err(fig_err("p_loss_rare.svg"))?;
+    Ok(Some(Figure {
+        file: "p_loss_rare.svg".into(),
+        svg,
+        caption: "Probability that a section loses contact in the window against σ, on a log \
+                  scale: the importance-sampling estimate on the exact affine map with its 95 % \
+                  interval (blue), the bounds max P_t ≤ P ≤ ΣP_t of the union of half-spaces (band), \
+                  and the plain Monte Carlo fraction with its Clopper–Pearson interval where a \
+                  sample lost contact (red)."
+            .into(),
+    }))
 }

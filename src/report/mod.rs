@@ -5,4 +5,5 @@ pub mod figures;
 pub mod files;
 pub mod html;
 pub mod inputs;
+pub mod rare_figure;
 pub(crate) mod style;

@@ -206,6 +206,25 @@ impl<'a> HalfSpaces<'a> {
         }
     }
 
+    /// The half-spaces of the records `range` (indices into the judged records) only: a
+    /// smaller judged range (e.g. one record, whose probability is the closed form P_t).
+    pub fn restricted(self, range: std::ops::Range<usize>) -> Self {
+        let nk = self.rows.nk;
+        let rows = AffineRows {
+            first: self.rows.first + range.start,
+            nominal: &self.rows.nominal[range.clone()],
+            g: &self.rows.g[range.start * nk..range.end * nk],
+            nk,
+        };
+        Self {
+            rows,
+            c: self.c[range.clone()].to_vec(),
+            sign: self.sign,
+            norm: self.norm[range].to_vec(),
+            before: self.before,
+        }
+    }
+
     /// Records (half-spaces).
     pub fn len(&self) -> usize {
         self.c.len()

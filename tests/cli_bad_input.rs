@@ -150,3 +150,95 @@ fn other_study_format() {
         &["errors.truncation_sigmas", "0.1"],
     );
 }
+
+/// Runs `ocrtol <command> STUDY` on `toml` and returns (exit code, stderr, wall time [s]).
+fn timed(tag: &str, command: &str, toml: &str) -> (i32, String, f64) {
+    let d = tmpdir(tag);
+    let study = d.join("study.toml");
+    std::fs::write(&study, toml).unwrap();
+    let t0 = std::time::Instant::now();
+    let (code, stdout, stderr) = run(&[command, study.to_str().unwrap()]);
+    let secs = t0.elapsed().as_secs_f64();
+    assert!(stdout.is_empty(), "{tag} {command}: stdout {stdout}");
+    std::fs::remove_dir_all(&d).unwrap();
+    (code, stderr, secs)
+}
+
+// What: studies whose counts are beyond the study budgets (README, study-file reference:
+// 1 000 000 time steps, 50 000 rail elements). Setup: `run.speed_kmh = 0.001` (2.5e9 steps;
+// before the budget `simulate` and `check` aborted on a 122 GB allocation, exit 134),
+// `run.dt_ms = 1e-5`, `rail.element_length_m = 1e-5` (3.6e7 elements; `check` hung),
+// `section.supports = 1e12`, and `[spans] speed_kmh = [130, 0.001]`, each through `check` and
+// `simulate` (`spans` for the span study). Goal: exit 2 within a second, the message naming
+// the file, the key, the value with its unit, the count, the memory and the budget.
+#[test]
+fn beyond_the_budgets_is_refused_fast() {
+    let spans = "[spans]\nspan_m = 8.0\nspeed_kmh = [130.0, 0.001]\n";
+    let cases: [(&str, &str, &[&str], &[&str]); 5] = [
+        (
+            "slow",
+            "[run]\nspeed_kmh = 0.001\n",
+            &["check", "simulate"],
+            &[
+                "run.speed_kmh = 0.001 km/h",
+                "2.54e9 time steps",
+                "GiB",
+                "1000000 steps",
+                "speed_kmh ≥ 2.55 km/h",
+            ],
+        ),
+        (
+            "tiny-dt",
+            "[run]\ndt_ms = 1e-5\n",
+            &["check", "simulate"],
+            &[
+                "run.dt_ms = 0.00001 ms",
+                "time steps",
+                "GiB",
+                "dt_ms ≥ 0.00978 ms",
+            ],
+        ),
+        (
+            "fine",
+            "[rail]\nelement_length_m = 1e-5\n",
+            &["check", "simulate"],
+            &[
+                "rail.element_length_m = 0.00001 m",
+                "36200000 rail elements",
+                "GiB",
+                "50000 elements",
+                "element_length_m ≥ 0.00726 m",
+            ],
+        ),
+        (
+            "supports",
+            "[section]\nsupports = 1000000000000\n",
+            &["check", "simulate"],
+            &["section.supports = 1000000000000", "50000 elements"],
+        ),
+        (
+            "spans-speed",
+            spans,
+            &["check", "spans"],
+            &["spans.speed_kmh", "0.001 km/h", "time steps"],
+        ),
+    ];
+    for (tag, toml, commands, must) in cases {
+        for command in commands {
+            let (code, stderr, secs) = timed(tag, command, toml);
+            assert_eq!(
+                code, 2,
+                "{tag} {command}: exit code {code}, stderr {stderr}"
+            );
+            assert!(stderr.contains("study.toml: "), "{tag} {command}: {stderr}");
+            for m in must {
+                assert!(
+                    stderr.contains(m),
+                    "{tag} {command}: {m:?} not in {stderr:?}"
+                );
+            }
+            assert!(secs < 1.0, "{tag} {command}: took {secs:.2} s");
+            eprintln!("{tag} {command}: exit 2 in {secs:.3} s");
+        }
+    }
+}

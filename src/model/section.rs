@@ -189,21 +189,41 @@ pub struct Mesh {
     pub flange_node: Vec<usize>,
 }
 
+/// The mesh's key points: every support and flange position, sorted, duplicates merged.
+fn key_points(section: &Section) -> Vec<f64> {
+    let mut keys: Vec<f64> = section
+        .support_x
+        .iter()
+        .chain(&section.flange_x)
+        .copied()
+        .collect();
+    keys.sort_by(f64::total_cmp);
+    keys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    keys
+}
+
+/// Elements of the stretch of length `len` between two key points.
+fn stretch_elements(len: f64, element_length: f64) -> f64 {
+    ((len / element_length) - 1e-9).ceil().max(1.0)
+}
+
 impl Mesh {
+    /// The number of elements [`Mesh::new`] would make, counted without building the mesh (as
+    /// a float: it may be far beyond any `usize` a mesh could hold).
+    pub fn count(section: &Section, element_length: f64) -> f64 {
+        key_points(section)
+            .windows(2)
+            .map(|w| stretch_elements(w[1] - w[0], element_length))
+            .sum()
+    }
+
     /// Meshes `section` with elements of at most `element_length` [m].
     pub fn new(section: &Section, element_length: f64) -> Self {
-        let mut keys: Vec<f64> = section
-            .support_x
-            .iter()
-            .chain(&section.flange_x)
-            .copied()
-            .collect();
-        keys.sort_by(f64::total_cmp);
-        keys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        let keys = key_points(section);
         let mut node_x = vec![keys[0]];
         for w in keys.windows(2) {
             let len = w[1] - w[0];
-            let ne = ((len / element_length) - 1e-9).ceil().max(1.0) as usize;
+            let ne = stretch_elements(len, element_length) as usize;
             for k in 1..=ne {
                 node_x.push(if k == ne {
                     w[1]
@@ -261,9 +281,34 @@ mod tests {
         assert_eq!(s.support_height[1], 0.0);
         let m = Mesh::new(&s, 0.2);
         assert_eq!(m.elements(), 1810);
+        assert_eq!(Mesh::count(&s, 0.2), 1810.0);
         assert_eq!(m.support_node[3], 45);
         assert_eq!(m.locate(9.05, 0), 45);
         assert_eq!(m.locate(362.0, 10), 1809);
+    }
+
+    // What: `Mesh::count` against the mesh it counts. Setup: the paper section and one with
+    // explicit, uneven spans and a flange at a support (offset 0), at element lengths from
+    // 0.07 to 3 m. Goal: the count equals `Mesh::new(..).elements()` exactly, so the study's
+    // element budget judges the mesh the model would build.
+    #[test]
+    fn count_equals_the_built_mesh() {
+        let uneven = SectionSettings {
+            spans_m: Some(vec![1.0, 3.3, 7.9, 12.25, 8.0, 0.4, 9.0]),
+            flange_offset_m: 0.0,
+            ..Default::default()
+        };
+        for settings in [SectionSettings::default(), uneven] {
+            let s = Section::new(&settings).unwrap();
+            for el in [0.07, 0.2, 0.33, 1.0, 3.0] {
+                let m = Mesh::new(&s, el);
+                assert_eq!(
+                    Mesh::count(&s, el),
+                    m.elements() as f64,
+                    "element length {el}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -21,7 +21,7 @@ pub use settings::{
     InitialVelocity, Integrator, RunSettings, Solver, StartProcedure, StopAt, WindowSettings,
 };
 pub use shared::SharedParts;
-pub use system::{ModelSettings, Simulator};
+pub use system::{ModelSettings, RunExtent, Simulator, run_extent};
 
 /// Errors of the simulation layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

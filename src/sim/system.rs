@@ -49,6 +49,59 @@ pub(crate) enum Backend {
     Banded(Box<BandedData>),
 }
 
+/// Where a run starts and ends and how many time steps it takes: from the settings and the
+/// section alone, before anything large is built (the study's budgets judge it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunExtent {
+    /// Window [m].
+    pub window: (f64, f64),
+    /// Start position of the contact point [m].
+    pub x_start: f64,
+    /// Last position of the contact point [m].
+    pub x_end: f64,
+    /// Number of time steps, as a float (it may be far beyond any `usize` a run could hold).
+    pub steps: f64,
+}
+
+/// The [`RunExtent`] of settings `s` on `section` (built from `s.section`); checks the window,
+/// the filter against the time step and the start position.
+pub fn run_extent(s: &ModelSettings, section: &Section) -> Result<RunExtent, ModelError> {
+    let window = s.window.resolve(&section.support_x)?;
+    let dt = s.run.dt();
+    s.window.validate(dt)?;
+    let speed = s.run.speed();
+    let len = section.length();
+    let x_start = match s.run.x_start_m {
+        Some(x) => x,
+        None => section.support_x[s.section.end_spans_m.len().min(section.supports() - 1)],
+    };
+    if !(0.0..len).contains(&x_start) {
+        return Err(invalid(
+            "run.x_start_m",
+            x_start,
+            &format!("must lie in [0, {len}) m"),
+        ));
+    }
+    if x_start > window.0 {
+        return Err(invalid(
+            "run.x_start_m",
+            x_start,
+            &format!("must not lie after the window start {} m", window.0),
+        ));
+    }
+    let x_end = match s.run.stop_at {
+        StopAt::WindowEnd => window.1,
+        StopAt::LastSupport => len,
+    };
+    let steps = ((x_end - x_start) / (speed * dt) - 1e-9).ceil().max(1.0);
+    Ok(RunExtent {
+        window,
+        x_start,
+        x_end,
+        steps,
+    })
+}
+
 /// A prepared simulator.
 #[derive(Debug, Clone)]
 pub struct Simulator {
@@ -101,38 +154,18 @@ impl Simulator {
         s.pantograph.validate()?;
         s.contact.validate()?;
         let section = Section::new(&s.section)?;
+        let RunExtent {
+            window,
+            x_start,
+            x_end,
+            steps,
+        } = run_extent(s, &section)?;
+        let steps = steps as usize;
         let rail =
             RailModel::with_library(&section, &s.rail, &s.flange, &s.damping, &parts.elements)?;
-        let window = s.window.resolve(&section.support_x)?;
         let dt = s.run.dt();
-        s.window.validate(dt)?;
         let speed = s.run.speed();
         let len = section.length();
-        let x_start = match s.run.x_start_m {
-            Some(x) => x,
-            None => section.support_x[s.section.end_spans_m.len().min(section.supports() - 1)],
-        };
-        if !(0.0..len).contains(&x_start) {
-            return Err(invalid(
-                "run.x_start_m",
-                x_start,
-                &format!("must lie in [0, {len}) m"),
-            )
-            .into());
-        }
-        if x_start > window.0 {
-            return Err(invalid(
-                "run.x_start_m",
-                x_start,
-                &format!("must not lie after the window start {} m", window.0),
-            )
-            .into());
-        }
-        let x_end = match s.run.stop_at {
-            StopAt::WindowEnd => window.1,
-            StopAt::LastSupport => len,
-        };
-        let steps = ((x_end - x_start) / (speed * dt) - 1e-9).ceil().max(1.0) as usize;
         let mut shapes = Vec::with_capacity(steps + 1);
         let mut hint = 0;
         for n in 0..=steps {

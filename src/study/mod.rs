@@ -1,10 +1,12 @@
 //! Study files: one TOML file describes a whole study. Every key has the docs/model.md default, so a
 //! study file writes only what differs. Units are in the key names.
 
+pub mod budget;
 pub mod errors;
 
 use serde::{Deserialize, Serialize};
 
+pub use budget::{MAX_ELEMENTS, MAX_STEPS};
 pub use errors::{Distribution, ErrorSettings, JudgedIndicators, LimitSettings};
 
 use crate::layout::SpansSettings;
@@ -130,6 +132,7 @@ impl Study {
             }
             .into());
         }
+        budget::check_spans(&self.section)?;
         self.section.validate()?;
         self.rail.validate()?;
         self.flange.validate()?;
@@ -142,6 +145,7 @@ impl Study {
         if let Some(s) = &self.spans {
             s.validate()?;
         }
+        budget::check(&self.model())?;
         Ok(())
     }
 

@@ -127,3 +127,52 @@ fn check_bad_studies() {
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/study.toml"), "{err}");
 }
+
+// What: `check` and the run agree on a layout whose modal basis fails its accuracy check.
+// Setup: 40 m spans (rail mode 1 at 0.21 Hz, relative residual 2.1e-8 > 1e-8), once as a
+// `[spans] span_m = [8, 40]` layout (before, `check` passed it and `spans` failed after
+// seconds) and once as `[section] regular_span_m = 40`; `check`, then the run (`spans` /
+// `simulate`) with 20 samples. Goal: `check` exits 2 with the run's message (the layout and
+// the failing mode), the run exits 2 with the same; `check` of the span study within 10 s
+// (measured 0.4 s).
+#[test]
+fn check_and_run_agree_on_a_failing_modal_basis() {
+    let d = tmpdir("check-40m");
+    let cases = [
+        (
+            "spans",
+            "name = \"s40\"\n[spans]\nspan_m = [8.0, 40.0]\n",
+            vec!["spans", "--samples", "20", "--no-report"],
+            "layout span_m = 40 m, speed_kmh = 130 km/h (spans.span_m): rail mode 1 at",
+        ),
+        (
+            "section",
+            "name = \"s40\"\n[section]\nregular_span_m = 40.0\n[window]\nspans = 3\n",
+            vec!["simulate"],
+            "rail mode 1 at",
+        ),
+    ];
+    for (tag, toml, command, must) in cases {
+        let study = d.join(format!("{tag}.toml"));
+        std::fs::write(&study, toml).unwrap();
+        let t0 = std::time::Instant::now();
+        let (code, out, err) = run(&["check", study.to_str().unwrap()]);
+        let secs = t0.elapsed().as_secs_f64();
+        assert_eq!(code, 2, "{tag}: check exit {code}: {out}{err}");
+        assert!(
+            err.contains(must) && err.contains("exceeds 1e-8"),
+            "{tag}: {err}"
+        );
+        assert!(secs < 10.0, "{tag}: check took {secs:.1} s");
+        eprintln!("{tag}: check refused in {secs:.2} s");
+        let outdir = d.join(format!("out-{tag}"));
+        let mut args = command.clone();
+        args.insert(1, study.to_str().unwrap());
+        args.extend(["--out", outdir.to_str().unwrap()]);
+        let (code2, _, err2) = run(&args);
+        assert_eq!(code2, 2, "{tag}: run exit {code2}: {err2}");
+        let message = |e: &str| e.split(": ").skip(1).collect::<Vec<_>>().join(": ");
+        assert_eq!(message(&err), message(&err2), "{tag}: check and run differ");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -61,15 +61,18 @@ pub struct CheckReport {
     pub layouts: Option<(usize, usize)>,
     /// Wall time of the model build [s] (measured now).
     pub build_s: f64,
+    /// Wall time of checking the layouts of `[spans]` and building their models [s] (None
+    /// without `[spans]`).
+    pub layouts_s: Option<f64>,
     /// Estimated wall time per command [s]: (command, seconds, what it covers).
     pub estimates: Vec<(&'static str, f64, String)>,
 }
 
 /// Validates `study` (read from `path`), builds its model and estimates each command's time.
 pub fn check(study: &Study) -> Result<CheckReport, AppError> {
-    let t0 = Instant::now();
-    let sim = Simulator::new(&study.model())?;
-    let build_s = t0.elapsed().as_secs_f64();
+    // the layouts first: their keys are checked before any model is built, then every
+    // distinct layout's model is built as `spans` builds it
+    let t_layouts = Instant::now();
     let layouts = match &study.spans {
         Some(s) => Some((
             layout::check(study)?,
@@ -77,6 +80,10 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
         )),
         None => None,
     };
+    let layouts_s = layouts.map(|_| t_layouts.elapsed().as_secs_f64());
+    let t0 = Instant::now();
+    let sim = Simulator::new(&study.model())?;
+    let build_s = t0.elapsed().as_secs_f64();
     let mut resolved = study.clone();
     resolved.run.x_start_m = Some(sim.x_start);
     resolved.run.run_in_m = Some(sim.run_in);
@@ -135,6 +142,7 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
         modes,
         layouts,
         build_s,
+        layouts_s,
         estimates,
     })
 }
@@ -182,7 +190,10 @@ pub fn check_text(path: &Path, r: &CheckReport) -> String {
     if let Some((k, evals)) = r.layouts {
         let _ = writeln!(
             t,
-            "# [spans]: {k} layouts, up to {evals} refinement evaluations"
+            "# [spans]: {k} layouts (every distinct layout's model built in {:.2} s, nothing \
+             run), up to {evals} refinement evaluations (their layouts lie between grid points \
+             and are built only by the run)",
+            r.layouts_s.unwrap_or(0.0)
         );
     }
     let _ = writeln!(

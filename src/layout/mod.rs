@@ -18,7 +18,7 @@ pub use rule::{Case, Layout, cases, layout_study};
 pub use settings::{Objective, OptMethod, OptimiseSettings, RangeSpec, SpansSettings, Values};
 
 use crate::model::invalid;
-use crate::sim::{SharedParts, SimError};
+use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
 use crate::tolerance::Progress;
 
@@ -123,16 +123,37 @@ pub const GRID_EDGE_NOTE: &str = "not run: the best grid point lies at an end of
      or beyond it";
 
 /// Checks a span study without running it: the `[spans]` table, every generated layout, the
-/// optimisation. Returns the number of layouts.
+/// optimisation, and then the model of every distinct layout, built as `run` builds it (in
+/// parallel, with shared parts), so a layout whose model `run` would refuse (e.g. a modal basis
+/// that fails its accuracy check on 40 m spans) fails the check too. Nothing is simulated.
+/// Returns the number of layouts. The first failing layout in table order is reported.
 pub fn check(base: &Study) -> Result<usize, SimError> {
     let spans = spans_of(base)?;
     let list = cases(base, &spans)?;
+    let mut studies = Vec::with_capacity(list.len());
     for c in &list {
-        layout_study(base, &spans, c)?;
+        studies.push(layout_study(base, &spans, c)?.0);
     }
     if let Some(o) = &spans.optimise {
         plan(o, &list)?;
     }
+    let mut seen = std::collections::HashSet::new();
+    let distinct: Vec<usize> = (0..studies.len())
+        .filter(|&i| seen.insert(studies[i].to_toml()))
+        .collect();
+    let parts = SharedParts::new();
+    let built: Vec<Result<(), SimError>> = distinct
+        .par_iter()
+        .map(|&i| {
+            Simulator::with_shared(&studies[i].model(), &parts)
+                .map(drop)
+                .map_err(|e| SimError::Layout {
+                    layout: list[i].describe(),
+                    source: Box::new(e),
+                })
+        })
+        .collect();
+    built.into_iter().collect::<Result<(), _>>()?;
     Ok(list.len())
 }
 

@@ -60,7 +60,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 .as_deref()
                 .map(|p| app::read_offsets_mm(p).map(|o| (o, p.display().to_string())))
                 .transpose()?;
-            let r = app::simulate(&s, offsets, out.as_deref())?;
+            let r = app::simulate(&s, offsets, out.as_deref(), !json && !quiet)?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
             } else if !quiet {

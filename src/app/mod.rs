@@ -149,11 +149,13 @@ pub struct SimulateReport {
     pub window_m: (f64, f64),
 }
 
-/// Runs one simulation and optionally writes its outputs to `out`.
+/// Runs one simulation and optionally writes its outputs to `out`; with `progress`, a bar of
+/// the time steps on stderr (drawn only when stderr is a terminal).
 pub fn simulate(
     study: &Study,
     offsets: Option<(Vec<f64>, String)>,
     out: Option<&Path>,
+    progress: bool,
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
@@ -177,7 +179,12 @@ pub fn simulate(
     };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let trace = sim.simulate_offsets(&offsets);
+    let bar = progress_bar(sim.steps as u64, "steps", progress);
+    bar.set_message("simulate");
+    let steps = sim.steps as f64;
+    let mut report = |f: f64| bar.set_position((f * steps).round() as u64);
+    let trace = sim.simulate_offsets_observed(&offsets, progress.then_some(&mut report));
+    bar.finish_and_clear();
     let run_s = t1.elapsed().as_secs_f64();
     let filtered = filtfilt(&sim.filter, &trace.force);
     let ind = sim.indicators_filtered(&trace.force, &filtered);

@@ -15,6 +15,10 @@ use super::settings::{InitialVelocity, StartProcedure};
 use super::system::{Backend, Simulator};
 use crate::model::ContactShape;
 
+/// How often a run reports its progress: at most this many calls per run (every
+/// ⌈steps / `PROGRESS_CALLS`⌉ steps, and at the last step).
+pub const PROGRESS_CALLS: usize = 200;
+
 /// How the contact force follows from the gap.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactLaw {
@@ -107,10 +111,23 @@ impl Simulator {
 
     /// Runs several lanes in lock-step. Returns the trace and the snapshots taken.
     pub fn run_lanes(&self, inp: &LaneInputs) -> (Trace, Vec<Snapshot>) {
+        self.run_lanes_observed(inp, None)
+    }
+
+    /// [`run_lanes`](Self::run_lanes) reporting its progress to `progress`: called at most
+    /// [`PROGRESS_CALLS`] times with the fraction of the run's time steps done, increasing,
+    /// the last call with exactly 1. Without it (None) the time loop does one test of an
+    /// empty option per step and nothing else; with it, nothing is allocated per step. The
+    /// results are the same bit for bit either way.
+    pub fn run_lanes_observed(
+        &self,
+        inp: &LaneInputs,
+        progress: Option<&mut dyn FnMut(f64)>,
+    ) -> (Trace, Vec<Snapshot>) {
         let r = inp.uplift.len();
         match &self.backend {
-            Backend::Modal(d) => self.run_with(ModalLanes::new(d, r), inp),
-            Backend::Banded(d) => self.run_with(BandedLanes::new(d, r), inp),
+            Backend::Modal(d) => self.run_with(ModalLanes::new(d, r), inp, progress),
+            Backend::Banded(d) => self.run_with(BandedLanes::new(d, r), inp, progress),
         }
     }
 
@@ -118,6 +135,7 @@ impl Simulator {
         &self,
         mut rail: R,
         inp: &LaneInputs,
+        mut progress: Option<&mut dyn FnMut(f64)>,
     ) -> (Trace, Vec<Snapshot>) {
         let r = rail.lanes();
         let kp = self.kp;
@@ -250,6 +268,8 @@ impl Simulator {
         if inp.snapshot_every > 0 && first.is_multiple_of(inp.snapshot_every) {
             snaps.push(take(first, &rail, &pan, &f_prev, &u_prev));
         }
+        let total = last.saturating_sub(first);
+        let stride = total.div_ceil(PROGRESS_CALLS).max(1);
         for n in first..last {
             let cs = &self.shapes[n + 1];
             let u1 = self.uplift_at(self.time(n + 1));
@@ -273,6 +293,17 @@ impl Simulator {
             if inp.snapshot_every > 0 && (n + 1).is_multiple_of(inp.snapshot_every) {
                 snaps.push(take(n + 1, &rail, &pan, &f_prev, &u_prev));
             }
+            if let Some(p) = progress.as_mut() {
+                let done = n + 1 - first;
+                if done.is_multiple_of(stride) || n + 1 == last {
+                    p(done as f64 / total as f64);
+                }
+            }
+        }
+        if total == 0
+            && let Some(p) = progress.as_mut()
+        {
+            p(1.0);
         }
         (trace, snaps)
     }
@@ -280,15 +311,29 @@ impl Simulator {
     /// One nonlinear simulation of the section with support offsets `offsets` [m] (one per
     /// support, zero at both ends). Returns the full trace.
     pub fn simulate_offsets(&self, offsets: &[f64]) -> Trace {
+        self.simulate_offsets_observed(offsets, None)
+    }
+
+    /// [`simulate_offsets`](Self::simulate_offsets) reporting the fraction of its time steps
+    /// done to `progress` (see [`run_lanes_observed`](Self::run_lanes_observed)); the same
+    /// trace bit for bit.
+    pub fn simulate_offsets_observed(
+        &self,
+        offsets: &[f64],
+        progress: Option<&mut dyn FnMut(f64)>,
+    ) -> Trace {
         let profile = self.static_rail(offsets);
-        self.run_lanes(&LaneInputs {
-            profile: &profile,
-            uplift: &[1.0],
-            law: ContactLaw::Penalty,
-            from: None,
-            snapshot_every: 0,
-            last: self.steps,
-        })
+        self.run_lanes_observed(
+            &LaneInputs {
+                profile: &profile,
+                uplift: &[1.0],
+                law: ContactLaw::Penalty,
+                from: None,
+                snapshot_every: 0,
+                last: self.steps,
+            },
+            progress,
+        )
         .0
     }
 }

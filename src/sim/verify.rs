@@ -250,6 +250,7 @@ pub fn rigid_rail_force(sim: &Simulator, profile: &[f64]) -> Vec<f64> {
             snapshot_every: 0,
             last: sim.steps,
         },
+        None,
     )
     .0
     .force

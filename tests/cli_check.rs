@@ -131,7 +131,8 @@ fn check_bad_studies() {
 // What: `check` and the run agree on a layout whose modal basis fails its accuracy check.
 // Setup: 40 m spans (rail mode 1 at 0.21 Hz, relative residual 2.1e-8 > 1e-8), once as a
 // `[spans] span_m = [8, 40]` layout (before, `check` passed it and `spans` failed after
-// seconds) and once as `[section] regular_span_m = 40`; `check`, then the run (`spans` /
+// seconds) and once as `[section] regular_span_m = 40` with 16 supports (a 0.5 km section: 50
+// supports would make it 1.8 km, whose model takes 16 s to build on the loaded machine); `check`, then the run (`spans` /
 // `simulate`) with 20 samples. Goal: `check` exits 2 with the run's message (the layout and
 // the failing mode), the run exits 2 with the same; `check` of the span study within 10 s
 // (measured 0.4 s).
@@ -147,7 +148,7 @@ fn check_and_run_agree_on_a_failing_modal_basis() {
         ),
         (
             "section",
-            "name = \"s40\"\n[section]\nregular_span_m = 40.0\n[window]\nspans = 3\n",
+            "name = \"s40\"\n[section]\nregular_span_m = 40.0\nsupports = 16\n[window]\nspans = 5\n",
             vec!["simulate"],
             "rail mode 1 at",
         ),

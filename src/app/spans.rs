@@ -386,7 +386,8 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
         study.errors.samples,
         super::tolerance::TOL_BYTES_PER_SAMPLE.saturating_mul(rayon::current_num_threads() as u64),
     )?;
-    layout::check(&study)?;
+    // the layouts' keys up front (their models are built by the run itself)
+    layout::check_keys(&study)?;
     let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
     let study_hash = super::study_hash(&study, None);
     let identity: super::run_dir::Identity = vec![("study_hash", study_hash.clone().into())];

@@ -128,15 +128,7 @@ pub const GRID_EDGE_NOTE: &str = "not run: the best grid point lies at an end of
 /// that fails its accuracy check on 40 m spans) fails the check too. Nothing is simulated.
 /// Returns the number of layouts. The first failing layout in table order is reported.
 pub fn check(base: &Study) -> Result<usize, SimError> {
-    let spans = spans_of(base)?;
-    let list = cases(base, &spans)?;
-    let mut studies = Vec::with_capacity(list.len());
-    for c in &list {
-        studies.push(layout_study(base, &spans, c)?.0);
-    }
-    if let Some(o) = &spans.optimise {
-        plan(o, &list)?;
-    }
+    let (list, studies) = check_keys(base)?;
     let mut seen = std::collections::HashSet::new();
     let distinct: Vec<usize> = (0..studies.len())
         .filter(|&i| seen.insert(studies[i].to_toml()))
@@ -155,6 +147,22 @@ pub fn check(base: &Study) -> Result<usize, SimError> {
         .collect();
     built.into_iter().collect::<Result<(), _>>()?;
     Ok(list.len())
+}
+
+/// The key checks of [`check`] without building any model: the `[spans]` table, every
+/// generated layout (validated, size budgets included) and the optimisation. Returns the cases
+/// and their studies. `run` builds the models anyway, so a span run checks only these up front.
+pub fn check_keys(base: &Study) -> Result<(Vec<Case>, Vec<Study>), SimError> {
+    let spans = spans_of(base)?;
+    let list = cases(base, &spans)?;
+    let mut studies = Vec::with_capacity(list.len());
+    for c in &list {
+        studies.push(layout_study(base, &spans, c)?.0);
+    }
+    if let Some(o) = &spans.optimise {
+        plan(o, &list)?;
+    }
+    Ok((list, studies))
 }
 
 fn spans_of(base: &Study) -> Result<SpansSettings, SimError> {

@@ -62,7 +62,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
                 .as_deref()
                 .map(app::read_offsets_mm)
                 .transpose()?;
-            let r = app::simulate(&s, offsets, out.as_deref(), force)?;
+            let r = app::simulate(&s, offsets, out.as_deref(), force, !json && !quiet)?;
             if json {
                 println!("{}", serde_json::to_string(&r).expect("report serialises"));
             } else if !quiet {

@@ -52,14 +52,21 @@ fn one_free_support_union_and_one_record_closed_forms() {
         );
         assert!(exact > 1e-9 && exact < 0.1, "{exact}");
         assert!(r.std_error < 0.05 * exact, "{r:?}");
-        assert!((r.estimate - exact).abs() < 4.0 * r.std_error, "{r:?} vs {exact}");
+        assert!(
+            (r.estimate - exact).abs() < 4.0 * r.std_error,
+            "{r:?} vs {exact}"
+        );
         // one record: the half-space with the largest probability
         let p = h.probabilities(sigma);
         let t = (0..p.len()).max_by(|&i, &j| p[i].total_cmp(&p[j])).unwrap();
         let one = HalfSpaces::new(&sur, RareLimit::Loss, false).restricted(t..t + 1);
         let r1 = one.estimate(sigma, 1000, 3);
         let pt = phi(-rows.nominal[t] / (sigma * rows.row(t)[0].abs()));
-        assert!((r1.estimate - pt).abs() <= 1e-12 * pt, "{} vs {pt}", r1.estimate);
+        assert!(
+            (r1.estimate - pt).abs() <= 1e-12 * pt,
+            "{} vs {pt}",
+            r1.estimate
+        );
         assert_eq!(r1.weight_range.0, r1.weight_range.1, "weights constant");
         assert!(r1.std_error <= 1e-12 * pt);
     }

@@ -191,12 +191,14 @@ pub struct SimulateReport {
 
 /// Runs one simulation and optionally writes its outputs to `out`. Refuses (exit code 2)
 /// to replace a study.resolved.toml there that another command's result belongs to and that
-/// records a different resolved study, unless `force`.
+/// records a different resolved study, unless `force`. With `progress`, a bar of the time
+/// steps on stderr (drawn only when stderr is a terminal).
 pub fn simulate(
     study: &Study,
     offsets: Option<OffsetsFile>,
     out: Option<&Path>,
     force: bool,
+    progress: bool,
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
@@ -225,7 +227,12 @@ pub fn simulate(
     };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let trace = sim.simulate_offsets(&offsets);
+    let bar = progress_bar(sim.steps as u64, "steps", progress);
+    bar.set_message("simulate");
+    let steps = sim.steps as f64;
+    let mut report = |f: f64| bar.set_position((f * steps).round() as u64);
+    let trace = sim.simulate_offsets_observed(&offsets, progress.then_some(&mut report));
+    bar.finish_and_clear();
     let run_s = t1.elapsed().as_secs_f64();
     let filtered = filtfilt(&sim.filter, &trace.force);
     let ind = sim.indicators_filtered(&trace.force, &filtered);

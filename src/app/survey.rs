@@ -118,9 +118,9 @@ pub fn parse_survey(text: &str, support_x: &[f64]) -> Result<Survey, String> {
             let at = rows.get(n).map_or(String::new(), |(l, _)| {
                 format!(" (line {l} is offset number {})", n + 1)
             });
+            let last = rows.last().map_or(0, |r| r.0);
             return Err(format!(
-                "{} offsets on {} lines: need one per support, {n}{at}",
-                rows.len(),
+                "{} offsets (the last on line {last}): need one per support, {n}{at}",
                 rows.len()
             ));
         }
@@ -156,7 +156,7 @@ fn number(line: usize, t: &str) -> Result<f64, String> {
     }
     if v.abs() > MAX_OFFSET_MM {
         return Err(format!(
-            "line {line}: offset {v} mm must be within ±{MAX_OFFSET_MM} mm (a support height \
+            "line {line}: offset {t} mm must be within ±{MAX_OFFSET_MM} mm (a support height \
              error, not a survey datum)"
         ));
     }
@@ -188,7 +188,9 @@ mod tests {
             "{}",
             e("0\n1\nNaN\n0\n")
         );
-        assert!(e("0\n1\n2\n").starts_with("3 offsets on 3 lines: need one per support, 4"));
+        assert!(
+            e("0\n1\n2\n").starts_with("3 offsets (the last on line 3): need one per support, 4")
+        );
         assert!(e("0\n1\n2\n0\n5\n").contains("line 5 is offset number 5"));
         assert!(e("0\n1\n2\n3\n").starts_with("line 4: end support 3 has offset 3 mm"));
         assert!(e("0\n1e300\n2\n0\n").starts_with("line 2: offset 1e300 mm must be within"));

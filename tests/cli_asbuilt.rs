@@ -110,6 +110,21 @@ fn failing_survey_gets_a_valid_plan_and_files() {
     assert_eq!(rows.len(), 51, "one row per support");
     let svg = std::fs::read_to_string(out.join("corrected_force.svg")).unwrap();
     assert!(svg.contains("corrected by the plan"));
+    // `--margin 0` still keeps 1 mN: a plan exactly on the std limit failed the direct check
+    // by clarabel's round-off (review of issue 10: exit 1, "NOT VALID")
+    let (code, v, err) = json(&[
+        "asbuilt",
+        study.to_str().unwrap(),
+        "--offsets-mm",
+        survey.to_str().unwrap(),
+        "--plan",
+        "--margin",
+        "0",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(v["plan"]["valid"], true, "{}", v["plan"]);
+    assert_eq!(v["plan"]["margins"]["std_n"], 1e-3);
     std::fs::remove_dir_all(&d).unwrap();
 }
 

@@ -168,6 +168,10 @@ impl LimitCheck {
     }
 }
 
+/// The least margin [N] a plan keeps from any limit: far above clarabel's tolerance on forces
+/// of ~100 N (1e-8 relative, ~1e-6 N), far below anything a force limit resolves.
+pub const MIN_MARGIN_N: f64 = 1e-3;
+
 /// The margins [N] a plan keeps from each limit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Margins {
@@ -184,8 +188,10 @@ pub struct Margins {
 impl Margins {
     /// `margin_n` for every limit, or (None) 5 % of each limit's value: of the std limit at the
     /// nominal section (`nominal`: its indicators), of `max_force_n`, of `min_force_n`, and for
-    /// contact loss of the nominal window mean force. The contact margin is at least 1 mN, so
-    /// that the corrected section keeps contact whatever `margin_n` says.
+    /// contact loss of the nominal window mean force. Every margin of a limit the study has is
+    /// at least [`MIN_MARGIN_N`], so that the corrected section keeps contact and meets every
+    /// limit whatever `margin_n` says (a plan on the limit itself would pass or fail by
+    /// clarabel's round-off).
     pub fn new(limits: &SectionLimits, margin_n: Option<f64>, nominal: &Indicators) -> Self {
         const SHARE: f64 = 0.05;
         let mean = if limits.filtered {
@@ -193,9 +199,9 @@ impl Margins {
         } else {
             nominal.mean
         };
-        let of = |x: f64| margin_n.unwrap_or(SHARE * x.abs());
+        let of = |x: f64| margin_n.unwrap_or(SHARE * x.abs()).max(MIN_MARGIN_N);
         Self {
-            loss_n: of(nominal.mean).max(1e-3),
+            loss_n: of(nominal.mean),
             std_n: match limits.std {
                 Some(StdLimit::Abs(s)) => of(s),
                 Some(StdLimit::Ratio(r)) => of(r * mean),

@@ -29,9 +29,9 @@ pub enum PlanError {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanSettings {
-    /// Margin that the corrected section keeps from every limit [N], ≥ 0 and < 1000. None
-    /// (default): 5 % of each limit's value; for the contact-loss limit (0 N) 5 % of the
-    /// nominal window mean force.
+    /// Margin that the corrected section keeps from every limit [N], ≥ 0 and < 1000 (at least
+    /// 1 mN is kept whatever it says). None (default): 5 % of each limit's value; for the
+    /// contact-loss limit (0 N) 5 % of the nominal window mean force.
     pub margin_n: Option<f64>,
     /// Largest correction of one support [mm], in (0, 1000]. Default 30.
     pub max_adjust_mm: f64,

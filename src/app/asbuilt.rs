@@ -320,7 +320,7 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     report.elapsed_s = t0.elapsed().as_secs_f64();
     super::finite::check("the as-built result", &report)?;
     if let Some(rd) = &rd {
-        write_results(&rd.work, study, &sim, &sur, &survey, &report)?;
+        write_results(&rd.work, study, &sim, &survey, &report)?;
         rd.finish(VERDICT, &[PLAN_CSV, "corrected_force.svg"])?;
     }
     Ok(AsbuiltOutcome {
@@ -441,30 +441,30 @@ fn write_results(
     dir: &Path,
     study: &Study,
     sim: &Simulator,
-    sur: &AffineSurrogate,
     survey: &Survey,
     r: &AsbuiltReport,
 ) -> Result<(), AppError> {
     super::write_resolved_study(dir, study, Some(sim))?;
     let x: Vec<f64> = (0..=sim.steps).map(|n| sim.position(n)).collect();
     let limits = SectionLimits::from_study(&study.limits);
-    let f = if limits.filtered { " (filtered)" } else { "" };
+    // short labels: the legend is one row (the title says raw or filtered)
+    let judged = if limits.filtered {
+        "; limits on the filtered force"
+    } else {
+        ""
+    };
     let mut lines: Vec<(String, f64)> = Vec::new();
     if let Some(m) = limits.max_force_n {
-        lines.push((format!("limit: max force < {m} N{f}"), m));
+        lines.push((format!("max < {m} N"), m));
     }
     if let Some(m) = limits.min_force_n {
-        lines.push((format!("limit: min force > {m} N{f}"), m));
+        lines.push((format!("min > {m} N"), m));
     }
     let curve = |offsets: &[f64], name: &str, what: &str| -> Result<(), AppError> {
-        let d: Vec<f64> = sur.free_indices().iter().map(|&s| offsets[s]).collect();
-        let force = if sur.evaluate(&d).method == SampleMethod::Surrogate {
-            let mut p = vec![0.0; sim.steps + 1];
-            sur.predict(&d, &mut p);
-            p
-        } else {
-            sim.simulate_offsets(offsets).force
-        };
+        // the simulated force along the whole run (the affine prediction is the force only
+        // up to the window end plus the settle distance; after it, e.g. at the rail's end,
+        // it goes negative where the head leaves the rail)
+        let force = sim.simulate_offsets(offsets).force;
         let filtered = filtfilt(&sim.filter, &force);
         let svg = figures::nominal_force(
             &x,
@@ -472,7 +472,7 @@ fn write_results(
             &filtered,
             sim.window,
             &lines,
-            &format!("{}: contact force, {what}", study.name),
+            &format!("{}: contact force, {what}{judged}", study.name),
         )
         .map_err(AppError::Failed)?;
         let p = dir.join(name);

@@ -130,14 +130,14 @@ pub enum Command {
         #[arg(long)]
         plan: bool,
         /// Margin kept from every limit [N] (default: 5 % of each limit; contact: 5 % of the
-        /// nominal mean force).
-        #[arg(long, value_parser = number)]
+        /// nominal mean force; at least 1 mN).
+        #[arg(long, allow_hyphen_values = true, value_parser = number)]
         margin: Option<f64>,
         /// Largest correction of one support [mm].
         #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = number)]
         max_adjust_mm: f64,
         /// Correct at most this many supports.
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         max_supports: Option<usize>,
         /// Write verdict.json, plan.csv and the force curves (SVG) to this folder.
         #[arg(long)]

@@ -484,9 +484,12 @@ pub fn plan(
                 .iter()
                 .map(|v| REWEIGHT_EPS_MM / (v.abs() + REWEIGHT_EPS_MM))
                 .collect();
-            delta = prob
-                .solve_all(&w, &bound, &mut report)?
-                .expect("re-weighting keeps the feasible set");
+            // the feasible set is the same; should clarabel still call it infeasible, keep
+            // the last answer and choose the supports from it
+            match prob.solve_all(&w, &bound, &mut report)? {
+                Some(x) => delta = x,
+                None => break,
+            }
         }
         // the kmax largest corrections stay free; the least total on them
         let mut order: Vec<usize> = (0..nk).collect();

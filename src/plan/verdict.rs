@@ -45,8 +45,9 @@ pub struct Contribution {
     pub share: f64,
 }
 
-/// Every free support's share of the affine deviation from nominal over the judged window
-/// force, largest share first (ties by support). Empty when the deviation is zero.
+/// Every free support with an offset: its share of the affine deviation from nominal over the
+/// judged window force, largest share first (ties by support). Empty when the deviation is
+/// zero.
 pub fn contributions(sur: &AffineSurrogate, filtered: bool, d: &[f64]) -> Vec<Contribution> {
     let rows = sur.window_rows(filtered);
     let nk = rows.nk;
@@ -68,6 +69,7 @@ pub fn contributions(sur: &AffineSurrogate, filtered: bool, d: &[f64]) -> Vec<Co
         .iter()
         .zip(d)
         .zip(&dot)
+        .filter(|((_, offset_m), _)| **offset_m != 0.0)
         .map(|((&support, &offset_m), &x)| Contribution {
             support,
             offset_m,

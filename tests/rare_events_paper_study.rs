@@ -45,7 +45,10 @@ fn importance_sampling_agrees_with_plain_monte_carlo_and_bounds() {
             "σ = {sigma_mm} mm: {:.4e} ± {:.1e}, bounds [{:.3e}, {:.3e}], {} draws touch before the window",
             r.estimate, r.std_error, r.bounds.0, r.bounds.1, r.touch_before_range
         );
-        assert!(r.bounds.0 <= r.estimate && r.estimate <= r.bounds.1, "{r:?}");
+        assert!(
+            r.bounds.0 <= r.estimate && r.estimate <= r.bounds.1,
+            "{r:?}"
+        );
         assert!(r.std_error < 0.05 * r.estimate, "{r:?}");
         if let Some((e, s)) = last {
             assert!(

@@ -168,6 +168,10 @@ pub struct ToleranceReport {
     pub nominal_std_judged: f64,
     /// Shape-constrained fits of the curves (clarabel); exact method only.
     pub fits: Option<Fits>,
+    /// Contact loss judged by importance sampling (when `p_loss_max` is below what the
+    /// samples can certify); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loss_importance_sampling: Option<LossIs>,
     /// Wall time [s].
     pub elapsed_s: f64,
     /// Wall time of each phase [s], in the order they ran.
@@ -225,6 +229,11 @@ fn tolerance_units() -> super::Units {
     let mut u = super::units(super::INDICATOR_UNITS);
     u.extend(super::units(&[
         ("format_version", "-"),
+        ("loss_importance_sampling", "-"),
+        ("is_samples", "-"),
+        ("evaluations", "-"),
+        ("touch_before_range", "-"),
+        ("std_error", "-"),
         ("search_evaluations", "-"),
         ("seed", "-"),
         ("samples", "-"),
@@ -450,6 +459,84 @@ fn no_answer(e: ToleranceError) -> AppError {
     AppError::NoAnswer(e.to_string())
 }
 
+/// IS draws per σ of the contact-loss search by importance sampling.
+pub const LOSS_IS_DRAWS: usize = 10_000;
+
+/// How contact loss was judged when `p_loss_max` is below what the samples can certify.
+#[derive(Debug, Clone, Serialize)]
+pub struct LossIs {
+    /// Why the samples' count was not used.
+    pub reason: String,
+    /// σ* of the contact-loss criterion alone [mm].
+    pub sigma_star_mm: f64,
+    /// IS estimate of P(loss) at it.
+    pub estimate: f64,
+    /// Its standard error.
+    pub std_error: f64,
+    /// One-sided upper bound at the study's confidence (estimate + z·se).
+    pub upper_bound: f64,
+    /// IS draws per σ.
+    pub is_samples: usize,
+    /// Estimates evaluated by the bisection.
+    pub evaluations: usize,
+    /// Draws at σ* whose prediction also reaches zero before the window (run-in check).
+    pub touch_before_range: usize,
+}
+
+/// With normal errors and `p_loss_max` below what `errors.samples` can certify (even no failure
+/// gives an upper bound above it), σ* of contact loss by importance sampling on the affine map
+/// (exact method only; the search method keeps the count and its message).
+fn loss_by_importance_sampling(
+    sur: &AffineSurrogate,
+    study: &Study,
+    o: &TolOptions,
+    clock: &Clock,
+) -> Result<Option<LossIs>, AppError> {
+    let l = &study.limits;
+    let n = study.errors.samples as u64;
+    if o.method != TolMethod::Exact
+        || study.errors.distribution != crate::study::Distribution::Normal
+        || crate::tolerance::search::largest_admissible_count(n, l.p_loss_max, l.confidence)
+            .is_some()
+    {
+        return Ok(None);
+    }
+    let u0 = crate::stats::summary::upper_bound_one_sided(0, n, l.confidence);
+    clock.start("importance sampling");
+    let r = crate::tolerance::rare::loss_sigma_star(
+        sur,
+        l.p_loss_max,
+        l.confidence,
+        LOSS_IS_DRAWS,
+        study.errors.seed,
+    );
+    clock.stop();
+    let Some(r) = r else {
+        return Err(AppError::NoAnswer(format!(
+            "no admissible σ: limit limits.p_loss_max: P(contact loss) stays below {} up to σ = \
+             1000 mm by importance sampling, so there is no largest σ to report",
+            l.p_loss_max
+        )));
+    };
+    Ok(Some(LossIs {
+        reason: format!(
+            "limits.p_loss_max = {} is below what {n} sample{} can certify at {} % confidence \
+             (no failure gives an upper bound of {u0:.2e}): contact loss is judged by importance \
+             sampling on the affine map, {LOSS_IS_DRAWS} draws per σ",
+            l.p_loss_max,
+            if n == 1 { "" } else { "s" },
+            l.confidence * 100.0
+        ),
+        sigma_star_mm: r.sigma_star * 1e3,
+        estimate: r.at.estimate,
+        std_error: r.at.std_error,
+        upper_bound: r.upper_bound,
+        is_samples: LOSS_IS_DRAWS,
+        evaluations: r.evaluations,
+        touch_before_range: r.at.touch_before_range,
+    }))
+}
+
 /// Runs the tolerance search; writes study.resolved.toml, thresholds.csv, curves.csv and
 /// tolerance.json (last: a folder holds a finished run exactly when it holds tolerance.json).
 pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, PathBuf), AppError> {
@@ -475,7 +562,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     ];
     let rd = super::run_dir::take(&dir, "tolerance", TOLERANCE, &identity, o.force, false)?;
     write_resolved_study(&rd.work, &study, Some(&sim))?;
-    let criteria = Criteria::new(&study.limits);
+    let mut criteria = Criteria::new(&study.limits);
     let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
     let nominal = sim.indicators(&nominal_trace.force);
     clock.stop();
@@ -483,6 +570,8 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
     let sur = AffineSurrogate::build(&sim);
     clock.stop();
     let n = study.errors.samples;
+    let loss_is = loss_by_importance_sampling(&sur, &study, o, &clock)?;
+    criteria.loss_sigma_star = loss_is.as_ref().map(|l| l.sigma_star_mm * 1e-3);
 
     let (star, thr, evaluations, search_direct) = match o.method {
         TolMethod::Exact => {
@@ -576,6 +665,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
             })
             .collect(),
         p_support_outside_tolerance: p_outside(&study.errors, k),
+        loss_importance_sampling: loss_is.clone(),
         confirmation,
         direct_samples: thr.as_ref().map_or(search_direct, |t| t.direct_samples),
         direct_runs: thr.as_ref().map_or(0, |t| t.direct_runs),
@@ -601,6 +691,24 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         );
         (c, f)
     });
+    if loss_is.is_some() {
+        // the loss row's estimate and bound: importance sampling just below σ*
+        let h = crate::surrogate::rare::HalfSpaces::new(
+            &sur,
+            crate::surrogate::rare::RareLimit::Loss,
+            false,
+        );
+        let r = h.estimate(
+            star.sigma_star * (1.0 - 1e-9),
+            LOSS_IS_DRAWS,
+            study.errors.seed,
+        );
+        let z = crate::stats::normal::inv_phi(criteria.confidence);
+        if let Some(c) = report.criteria.iter_mut().find(|c| c.name == "loss") {
+            c.estimate = r.estimate;
+            c.upper_bound = (r.estimate + z * r.std_error).min(r.bounds.1);
+        }
+    }
     report.fits = cf.as_ref().map(|(_, f)| f.clone());
     clock.stop();
     report.phases_s = clock.take();
@@ -783,6 +891,22 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
         "tolerance to specify   ±{:.1} mm  (k = {} × σ*; a support installed with σ* falls outside it with probability {:.2e})",
         r.tolerance_mm, r.k_tolerance, r.p_support_outside_tolerance
     );
+    if let Some(l) = &r.loss_importance_sampling {
+        let _ = writeln!(t, "{}", l.reason);
+        let _ = writeln!(
+            t,
+            "  contact loss alone: σ* {:.3} mm, P(loss) there {:.3e} ± {:.1e} (upper bound {:.3e}; \
+             {} estimates; {} of {} draws also touch zero before the window); the loss row below: \
+             failing counts of the samples, estimate and upper bound by importance sampling",
+            l.sigma_star_mm,
+            l.estimate,
+            l.std_error,
+            l.upper_bound,
+            l.evaluations,
+            l.touch_before_range,
+            l.is_samples
+        );
+    }
     let _ = writeln!(
         t,
         "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",

@@ -71,6 +71,10 @@ pub struct Criteria {
     pub confidence: f64,
     /// k of the tolerance ±k·σ*.
     pub k_tolerance: f64,
+    /// σ* of the contact-loss criterion from elsewhere [m] (the importance-sampling search,
+    /// `tolerance::rare`), used instead of the samples' count when `p_loss_max` is below what
+    /// the sample count can certify. None: from the samples.
+    pub loss_sigma_star: Option<f64>,
 }
 
 impl Criteria {
@@ -94,6 +98,7 @@ impl Criteria {
             filtered: l.indicators == JudgedIndicators::Filtered,
             confidence: l.confidence,
             k_tolerance: l.k_tolerance,
+            loss_sigma_star: None,
         }
     }
 
@@ -195,6 +200,7 @@ mod tests {
             filtered: false,
             confidence: 0.95,
             k_tolerance: 3.0,
+            loss_sigma_star: None,
         };
         let cases = [
             ind(100.0, 10.0, 150.0, 40.0, false), // passes all

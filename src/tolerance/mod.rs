@@ -6,6 +6,7 @@ mod direct_threshold;
 pub mod exact;
 pub mod fit;
 pub mod limits;
+pub mod rare;
 pub mod root_search;
 pub mod search;
 pub mod thresholds;

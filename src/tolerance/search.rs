@@ -93,6 +93,13 @@ pub fn sigma_star(
     for (t, &(c, p)) in thresholds.iter().zip(&criteria.list) {
         let mut s = t.clone();
         s.sort_by(f64::total_cmp);
+        if let (Criterion::Loss, Some(sc)) = (c, criteria.loss_sigma_star) {
+            // σ* of contact loss from the importance-sampling search (the samples' count cannot
+            // certify p_loss_max)
+            per.push(sc);
+            sorted_all.push(s);
+            continue;
+        }
         let Some(k) = largest_admissible_count(n, p, criteria.confidence) else {
             let u0 = upper_bound_one_sided(0, n, criteria.confidence);
             let need = (-(1.0 - criteria.confidence).ln() / p).ceil();

@@ -44,6 +44,7 @@ fn check_every_bundled_study() {
             "#   simulate ",
             "#   montecarlo ",
             "#   tolerance ",
+            "#   asbuilt ",
         ] {
             assert!(
                 out.contains(must),

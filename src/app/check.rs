@@ -34,6 +34,10 @@ mod measured {
     /// `spans`, one refinement evaluation [s] of wall time, one at a time (each its own
     /// threshold phase on both cores; about 7 s at 10 000 samples near 8 m).
     pub const EVALUATION_S: (f64, f64) = (0.8, 0.62e-3);
+    /// `asbuilt --plan` beyond the model build: surrogate, verdict, the SOCP (30 ms) and the
+    /// direct check of the corrected section (`cargo bench --bench asbuilt`: 0.91 s in all with
+    /// the builds) [s].
+    pub const ASBUILT_PLAN_S: f64 = 0.1;
 }
 
 /// What `check` found: the derived values and the estimates.
@@ -116,6 +120,14 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
                 + measured::SURROGATE_S * lanes_scale
                 + measured::TOL_SAMPLE_S * steps_scale * n,
             format!("{} samples + the confirmation at σ*", study.errors.samples),
+        ),
+        (
+            "asbuilt",
+            build_s
+                + measured::SURROGATE_S * lanes_scale
+                + measured::ASBUILT_PLAN_S
+                + measured::TIME_LOOP_S * steps_scale,
+            "verdict and plan of one surveyed section, with its direct check".to_string(),
         ),
     ];
     if let Some((k, evals)) = layouts {

@@ -293,6 +293,13 @@ fn summary_units() -> super::Units {
         ("p_loss_any", "-"),
         ("frac_std_below_nominal", "-"),
         ("elapsed_s", "s"),
+    ]));
+    u
+}
+
+/// The units of the rare-event fields (`--rare-events` only).
+fn rare_units() -> super::Units {
+    super::units(&[
         ("p_loss_is", "-"),
         ("p_loss_bounds", "-"),
         ("p_max_is", "-"),
@@ -302,8 +309,7 @@ fn summary_units() -> super::Units {
         ("is_samples", "-"),
         ("is_touch_before_range", "-"),
         ("is_s", "s"),
-    ]));
-    u
+    ])
 }
 
 /// Where an interrupted run stands: written to the temporary folder after every finished σ
@@ -647,6 +653,7 @@ fn run(
             bar.inc(1);
         }
         bar.finish_and_clear();
+        summary.units.extend(rare_units());
     }
     summary.complete = true;
     summary.elapsed_s = t0.elapsed().as_secs_f64();

@@ -46,16 +46,7 @@ impl SectionLimits {
     /// Each limit judged on `ind`: contact loss first, then std, max, min as the study has them.
     pub fn check(&self, ind: &Indicators) -> Vec<LimitCheck> {
         let f = if self.filtered { "filtered " } else { "" };
-        let (mean, std, max, min) = if self.filtered {
-            (
-                ind.filtered_mean,
-                ind.filtered_std,
-                ind.filtered_max,
-                ind.filtered_min,
-            )
-        } else {
-            (ind.mean, ind.std, ind.max, ind.min)
-        };
+        let (mean, std, max, min) = ind.judged(self.filtered);
         let mut out = vec![LimitCheck::lower(
             "loss",
             "limits (contact loss)",

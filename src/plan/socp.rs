@@ -524,14 +524,10 @@ pub fn plan(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::{ModelSettings, Simulator};
+    use crate::sim::Simulator;
 
     fn short() -> Simulator {
-        let mut m = ModelSettings::default();
-        m.section.spans_m = Some(vec![8.0; 6]);
-        m.run.x_start_m = Some(0.0);
-        m.window.start_m = Some(8.0);
-        m.window.end_m = Some(40.0);
+        let m = crate::surrogate::short_test_settings();
         Simulator::new(&m).unwrap()
     }
 

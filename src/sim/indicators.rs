@@ -56,6 +56,20 @@ pub fn moments(x: &[f64]) -> (f64, f64, f64, f64) {
 }
 
 impl Indicators {
+    /// (mean, std, max, min) [N] of the raw window force, or of the filtered one.
+    pub fn judged(&self, filtered: bool) -> (f64, f64, f64, f64) {
+        if filtered {
+            (
+                self.filtered_mean,
+                self.filtered_std,
+                self.filtered_max,
+                self.filtered_min,
+            )
+        } else {
+            (self.mean, self.std, self.max, self.min)
+        }
+    }
+
     /// Assembles the indicators from the window moments (max, min, mean, std) of the raw and the
     /// filtered force, the fraction of window records without contact, and whether contact is lost
     /// anywhere before the window end.

@@ -419,16 +419,12 @@ impl<'a> HalfSpaces<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::{ModelSettings, Simulator};
+    use crate::sim::Simulator;
 
     /// The draws lie in their half-space, so every weight is finite and at most ΣP.
     #[test]
     fn draws_lie_in_their_half_space() {
-        let mut m = ModelSettings::default();
-        m.section.spans_m = Some(vec![8.0; 6]);
-        m.run.x_start_m = Some(0.0);
-        m.window.start_m = Some(8.0);
-        m.window.end_m = Some(40.0);
+        let m = crate::surrogate::short_test_settings();
         let sim = Simulator::new(&m).unwrap();
         let sur = AffineSurrogate::build(&sim);
         let h = HalfSpaces::new(&sur, RareLimit::Loss, false);

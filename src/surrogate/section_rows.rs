@@ -80,17 +80,13 @@ impl AffineSurrogate<'_> {
 
 #[cfg(test)]
 mod tests {
-    use crate::sim::{ModelSettings, Simulator};
+    use crate::sim::Simulator;
     use crate::surrogate::AffineSurrogate;
 
     /// The rows reproduce the surrogate's own prediction and indicators on a short section.
     #[test]
     fn rows_reproduce_the_prediction() {
-        let mut m = ModelSettings::default();
-        m.section.spans_m = Some(vec![8.0; 6]);
-        m.run.x_start_m = Some(0.0);
-        m.window.start_m = Some(8.0);
-        m.window.end_m = Some(40.0);
+        let m = crate::surrogate::short_test_settings();
         let sim = Simulator::new(&m).unwrap();
         let sur = AffineSurrogate::build(&sim);
         let d: Vec<f64> = (0..sur.free_supports())

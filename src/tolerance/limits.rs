@@ -104,16 +104,7 @@ impl Criteria {
 
     /// The judged (mean, std, max, min) [N] of `ind`: raw or filtered as the study says.
     pub fn judged(&self, ind: &Indicators) -> (f64, f64, f64, f64) {
-        if self.filtered {
-            (
-                ind.filtered_mean,
-                ind.filtered_std,
-                ind.filtered_max,
-                ind.filtered_min,
-            )
-        } else {
-            (ind.mean, ind.std, ind.max, ind.min)
-        }
+        ind.judged(self.filtered)
     }
 
     /// Failing count of every criterion (in the order of `list`) over sections with window

@@ -587,8 +587,13 @@ fn plan_text(s: &mut String, p: &PlanReport, limits: &BTreeMap<&'static str, Jud
         if let Some(x) = p.smallest_std_n {
             let _ = writeln!(
                 s,
-                "the smallest window std that corrections within ±{} mm allow: {x:.3} N",
-                p.settings.max_adjust_mm
+                "the smallest window std that corrections within ±{} mm allow{}: {x:.3} N",
+                p.settings.max_adjust_mm,
+                if p.settings.max_supports.is_some() {
+                    " on the supports the re-weighting chose"
+                } else {
+                    ""
+                }
             );
         }
         return;

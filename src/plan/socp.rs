@@ -456,10 +456,22 @@ pub fn plan(
     };
     let mut bound = vec![settings.max_adjust_mm; nk];
     let ones = vec![1.0; nk];
-    let infeasible = |prob: &Problem, why: String, bound: &[f64], report: &mut SolverReport| {
-        // the status reported stays the plan's (infeasible), not the std programme's
+    let infeasible = |prob: &mut Problem, why: String, bound: &[f64], report: &mut SolverReport| {
+        // the status reported stays the plan's (infeasible), not the diagnosis programmes'
         let status = report.status.clone();
         let smallest_std_n = prob.smallest_std(bound, report)?;
+        // which limits block: the force rows alone (contact, max, min) within the bounds?
+        let mut why = why;
+        if prob.cone.is_some() {
+            let cone = prob.cone.take();
+            let forces = prob.solve_all(&vec![1.0; bound.len()], bound, report)?;
+            prob.cone = cone;
+            why.push_str(if forces.is_some() {
+                ": the force limits alone can be met, the std limit with them cannot"
+            } else {
+                ": the force limits (contact, max, min) alone cannot be met"
+            });
+        }
         report.status = status;
         Ok(PlanOutcome::Infeasible {
             why,
@@ -472,7 +484,7 @@ pub fn plan(
             "no corrections within ±{} mm meet every limit with its margin",
             settings.max_adjust_mm
         );
-        return infeasible(&prob, why, &bound, &mut report);
+        return infeasible(&mut prob, why, &bound, &mut report);
     };
     if let Some(kmax) = settings.max_supports {
         let count = |x: &[f64]| x.iter().filter(|v| v.abs() >= ZERO_MM).count();
@@ -506,7 +518,7 @@ pub fn plan(
                     if kmax == 1 { "" } else { "s" },
                     settings.max_adjust_mm
                 );
-                return infeasible(&prob, why, &vec![settings.max_adjust_mm; nk], &mut report);
+                return infeasible(&mut prob, why, &bound, &mut report);
             }
         }
     }

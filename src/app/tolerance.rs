@@ -871,6 +871,16 @@ fn write_results(
     super::write_json(&dir.join(TOLERANCE), report)
 }
 
+/// A probability for the table: four decimals, or three significant digits below 1e-3 (an
+/// importance-sampling estimate near p_loss_max = 1e-4 printed as 0.0001 would hide it).
+fn prob(p: f64) -> String {
+    if p > 0.0 && p < 1e-3 {
+        format!("{p:.3e}")
+    } else {
+        format!("{p:.4}")
+    }
+}
+
 /// Human-readable answer.
 pub fn tolerance_table(r: &ToleranceReport) -> String {
     let mut t = format!(
@@ -926,18 +936,18 @@ pub fn tolerance_table(r: &ToleranceReport) -> String {
     for (c, k) in r.criteria.iter().zip(&r.confirmation.criteria) {
         let _ = writeln!(
             t,
-            "{:<62} {:>8} {:>10} {:>10.4} {:>12.4} {:>12} {:>12.4}",
+            "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
             c.description,
             c.limit,
             c.failing,
-            c.estimate,
-            c.upper_bound,
+            prob(c.estimate),
+            prob(c.upper_bound),
             match (c.sigma_star_mm, c.sigma_star_exact) {
                 (Some(v), true) => format!("{v:.3}"),
                 (Some(v), false) => format!("≤{v:.3}"),
                 (None, _) => "–".into(),
             },
-            k.estimate
+            prob(k.estimate)
         );
     }
     if let Some(f) = &r.fits {

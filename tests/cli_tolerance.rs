@@ -2,8 +2,9 @@
 //! Setup: the `ocrtol tolerance` binary on the bundled paper study (few samples) and on study
 //! files with one bad `[limits]` key each.
 //! Goal: bad limits → exit code 2 naming the key and value, nothing written; a limit that no σ
-//! meets (std limit below the nominal std) or that the sample count cannot certify → exit code 3
-//! saying which limit and why; a good run → one JSON object with the documented keys, a σ* > 0,
+//! meets (std limit below the nominal std) or that the sample count cannot certify (uniform
+//! errors, or the search method: with normal errors the exact method uses importance sampling
+//! for p_loss_max, issue 12) → exit code 3 saying which limit and why; a good run → one JSON object with the documented keys, a σ* > 0,
 //! T = 3σ*, and tolerance.json, thresholds.csv (one row per sample), curves.csv in the folder.
 
 mod common;
@@ -107,11 +108,22 @@ fn unreachable_limits_exit_3() {
         "400",
         &["limits.std_max_n", "σ = 0", "nominal window std"],
     );
+    // with normal errors the exact method judges an uncertifiable p_loss_max by importance
+    // sampling instead (issue 12, cli_rare_events); uniform errors keep the count's exit 3 in
+    // both methods, and so does the search method with normal errors
+    let must = &["limits.p_loss_max", "cannot be certified", "100 samples"];
     no_answer(
         "certify",
+        "p_loss_max = 0.001\n[errors]\ndistribution = \"uniform\"",
+        "100",
+        must,
+    );
+    no_answer_with(
+        "certify-normal-search",
         "p_loss_max = 0.001",
         "100",
-        &["limits.p_loss_max", "cannot be certified", "100 samples"],
+        "search",
+        must,
     );
 }
 

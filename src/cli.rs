@@ -118,7 +118,7 @@ pub enum Command {
         #[arg(long)]
         rare_events: bool,
         /// Importance-sampling draws per σ and limit (with --rare-events).
-        #[arg(long, default_value_t = 10_000)]
+        #[arg(long, default_value_t = 10_000, requires = "rare_events")]
         is_samples: usize,
         /// Do not write the figures and report.html at the end.
         #[arg(long)]

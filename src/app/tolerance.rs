@@ -522,7 +522,9 @@ fn loss_by_importance_sampling(
         reason: format!(
             "limits.p_loss_max = {} is below what {n} sample{} can certify at {} % confidence \
              (no failure gives an upper bound of {u0:.2e}): contact loss is judged by importance \
-             sampling on the affine map, {LOSS_IS_DRAWS} draws per σ",
+             sampling on the affine map, {LOSS_IS_DRAWS} draws per σ (the event: the prediction \
+             touches zero at a window record; a loss in the run-in is counted, not modelled, and \
+             the confirmation Monte Carlo below counts the nonlinear model's losses)",
             l.p_loss_max,
             if n == 1 { "" } else { "s" },
             l.confidence * 100.0

@@ -582,7 +582,21 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceReport, Path
         }
         TolMethod::Search => {
             clock.start("search");
-            let (star, ev, d) = search(&sur, &criteria, &study.errors, &nominal, o.progress)?;
+            let normal = study.errors.distribution == crate::study::Distribution::Normal;
+            let (star, ev, d) = search(&sur, &criteria, &study.errors, &nominal, o.progress)
+                .map_err(|e| match e {
+                    AppError::NoAnswer(m)
+                        if normal
+                            && m.contains("limits.p_loss_max")
+                            && m.contains("cannot be certified") =>
+                    {
+                        AppError::NoAnswer(format!(
+                            "{m}; or use the exact method (the default), which judges p_loss_max \
+                             by importance sampling then"
+                        ))
+                    }
+                    e => e,
+                })?;
             clock.stop();
             (star, None, Some(ev), d)
         }

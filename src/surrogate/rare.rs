@@ -19,6 +19,8 @@ use super::affine::AffineSurrogate;
 use super::rows::Batch;
 use super::section_rows::AffineRows;
 use crate::stats::normal::{inv_phi, phi};
+use crate::stats::sampling::standard_draws;
+use crate::study::Distribution;
 
 /// IS draws evaluated per matrix product (the batch of the row products).
 const CHUNK: usize = 128;
@@ -353,22 +355,7 @@ impl<'a> HalfSpaces<'a> {
 
     /// Half-spaces of the judged range holding each z.
     fn count(&self, zs: &[Vec<f64>], sigma: f64) -> Vec<usize> {
-        let mut held = vec![0usize; zs.len()];
-        let mut batch = Batch::new(zs, self.rows.nk);
-        let (c, s) = (&self.c, self.sign * sigma);
-        batch.for_each_row(
-            self.rows.g,
-            0..self.rows.len(),
-            |_| 0.0,
-            |r, row| {
-                for (h, &x) in held.iter_mut().zip(row) {
-                    if c[r] + s * x <= 0.0 {
-                        *h += 1;
-                    }
-                }
-            },
-        );
-        held
+        holding(&self.rows, &self.c, self.sign * sigma, zs)
     }
 
     /// How many of `zs` reach zero force at a record before the judged range.
@@ -376,22 +363,10 @@ impl<'a> HalfSpaces<'a> {
         if self.before.is_empty() {
             return 0;
         }
-        let mut hit = vec![false; zs.len()];
-        let mut batch = Batch::new(zs, self.before.nk);
-        let f0 = self.before.nominal;
-        batch.for_each_row(
-            self.before.g,
-            0..self.before.len(),
-            |_| 0.0,
-            |r, row| {
-                for (h, &x) in hit.iter_mut().zip(row) {
-                    if f0[r] + sigma * x <= 0.0 {
-                        *h = true;
-                    }
-                }
-            },
-        );
-        hit.iter().filter(|&&h| h).count()
+        holding(&self.before, self.before.nominal, sigma, zs)
+            .iter()
+            .filter(|&&k| k > 0)
+            .count()
     }
 
     /// Plain Monte Carlo of the same event through the affine map: the fraction of `n`
@@ -403,17 +378,32 @@ impl<'a> HalfSpaces<'a> {
             .into_par_iter()
             .map(|ci| {
                 let zs: Vec<Vec<f64>> = (ci * CHUNK..((ci + 1) * CHUNK).min(n))
-                    .map(|i| {
-                        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                        rng.set_stream(i as u64);
-                        (0..nk).map(|_| StandardNormal.sample(&mut rng)).collect()
-                    })
+                    .map(|i| standard_draws(seed, i as u64, nk, Distribution::Normal, 0.0))
                     .collect();
                 self.count(&zs, sigma).iter().filter(|&&s| s > 0).count() as u64
             })
             .sum();
         (hits, n as u64)
     }
+}
+
+/// For each z of `zs`, the rows i of `rows` with c[i] + s·(g_i·z) ≤ 0 (one batched product).
+fn holding(rows: &AffineRows, c: &[f64], s: f64, zs: &[Vec<f64>]) -> Vec<usize> {
+    let mut held = vec![0usize; zs.len()];
+    let mut batch = Batch::new(zs, rows.nk);
+    batch.for_each_row(
+        rows.g,
+        0..rows.len(),
+        |_| 0.0,
+        |r, row| {
+            for (h, &x) in held.iter_mut().zip(row) {
+                if c[r] + s * x <= 0.0 {
+                    *h += 1;
+                }
+            }
+        },
+    );
+    held
 }
 
 #[cfg(test)]

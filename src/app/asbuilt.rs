@@ -222,15 +222,16 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
         .map_err(|e| AppError::BadInput(e.to_string()))?;
     let sim = Simulator::new(&study.model())?;
     let survey = read_survey(&o.survey, &sim.rail.section.support_x)?;
+    let study_hash = super::study_hash(study, Some(&sim));
+    let survey_hash = survey_hash(&survey);
     let rd = match &o.out {
         Some(dir) => {
-            let hash = super::study_hash(study, Some(&sim));
             if dir.is_dir() {
-                super::run_dir::check_record(dir, "asbuilt", &hash, o.force)?;
+                super::run_dir::check_record(dir, "asbuilt", &study_hash, o.force)?;
             }
             let identity: super::run_dir::Identity = vec![
-                ("study_hash", hash.into()),
-                ("survey_hash", survey_hash(&survey).into()),
+                ("study_hash", study_hash.clone().into()),
+                ("survey_hash", survey_hash.clone().into()),
             ];
             Some(super::run_dir::take(
                 dir, "asbuilt", VERDICT, &identity, o.force, false,
@@ -246,18 +247,11 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     let v = plan::verdict(&sur, &limits, &d);
     let shares = plan::contributions(&sur, limits.filtered, &d);
     let x = &sim.rail.section.support_x;
-    let plan_report = if o.plan {
-        Some(plan_and_check(
-            &sim,
-            &sur,
-            &limits,
-            &survey,
-            &d,
-            &v,
-            &o.settings,
-        )?)
+    let (plan_report, corrected_force) = if o.plan {
+        let (p, f) = plan_and_check(&sim, &sur, &limits, &survey, &d, &v, &o.settings)?;
+        (Some(p), f)
     } else {
-        None
+        (None, None)
     };
     let mut u = units(super::INDICATOR_UNITS);
     u.extend(units(&[
@@ -296,9 +290,9 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
         command_line: command_line(),
         units: u,
         study: study.name.clone(),
-        study_hash: super::study_hash(study, Some(&sim)),
+        study_hash,
         survey: o.survey.display().to_string(),
-        survey_hash: survey_hash(&survey),
+        survey_hash,
         verdict: judged(&v.checks),
         pass: v.pass,
         method: v.method,
@@ -320,7 +314,14 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     report.elapsed_s = t0.elapsed().as_secs_f64();
     super::finite::check("the as-built result", &report)?;
     if let Some(rd) = &rd {
-        write_results(&rd.work, study, &sim, &survey, &report)?;
+        write_results(
+            &rd.work,
+            study,
+            &sim,
+            &survey,
+            corrected_force.as_deref(),
+            &report,
+        )?;
         rd.finish(VERDICT, &[PLAN_CSV, "corrected_force.svg"])?;
     }
     Ok(AsbuiltOutcome {
@@ -342,7 +343,7 @@ fn plan_and_check(
     d: &[f64],
     v: &Verdict,
     settings: &PlanSettings,
-) -> Result<PlanReport, AppError> {
+) -> Result<(PlanReport, Option<Vec<f64>>), AppError> {
     let nominal = sur.evaluate(&vec![0.0; d.len()]).indicators;
     let margins = Margins::new(limits, settings.margin_n, &nominal);
     let empty = |solver: SolverReport| PlanReport {
@@ -362,14 +363,17 @@ fn plan_and_check(
     };
     if v.pass {
         // nothing to correct: a plan is for a failing section
-        return Ok(empty(SolverReport {
-            status: "not run: the section passes".into(),
-            iterations: 0,
-            solve_s: 0.0,
-            solves: 0,
-            active_records: 0,
-            records: 0,
-        }));
+        return Ok((
+            empty(SolverReport {
+                status: "not run: the section passes".into(),
+                iterations: 0,
+                solve_s: 0.0,
+                solves: 0,
+                active_records: 0,
+                records: 0,
+            }),
+            None,
+        ));
     }
     let outcome = plan::plan(sur, limits, &margins, d, settings).map_err(|e| match e {
         plan::PlanError::Invalid { .. } => AppError::BadInput(e.to_string()),
@@ -386,7 +390,7 @@ fn plan_and_check(
             r.valid = false;
             r.why = Some(why);
             r.smallest_std_n = smallest_std_n;
-            return Ok(r);
+            return Ok((r, None));
         }
         PlanOutcome::Planned(p) => p,
     };
@@ -411,7 +415,7 @@ fn plan_and_check(
     let direct = sim.indicators_filtered(&t.force, &filtfilt(&sim.filter, &t.force));
     let dv = limits.check(&direct);
     let diff = max_difference(&predicted, &direct);
-    Ok(PlanReport {
+    let report = PlanReport {
         feasible: true,
         why: None,
         smallest_std_n: None,
@@ -425,7 +429,8 @@ fn plan_and_check(
         direct_verdict: judged(&dv),
         max_difference_n: Some(diff),
         solver: p.solver,
-    })
+    };
+    Ok((report, Some(t.force)))
 }
 
 /// The corrected offsets of every support [m] (the survey where the plan has no row).
@@ -442,6 +447,7 @@ fn write_results(
     study: &Study,
     sim: &Simulator,
     survey: &Survey,
+    corrected_force: Option<&[f64]>,
     r: &AsbuiltReport,
 ) -> Result<(), AppError> {
     super::write_resolved_study(dir, study, Some(sim))?;
@@ -460,15 +466,14 @@ fn write_results(
     if let Some(m) = limits.min_force_n {
         lines.push((format!("min > {m} N"), m));
     }
-    let curve = |offsets: &[f64], name: &str, what: &str| -> Result<(), AppError> {
-        // the simulated force along the whole run (the affine prediction is the force only
-        // up to the window end plus the settle distance; after it, e.g. at the rail's end,
-        // it goes negative where the head leaves the rail)
-        let force = sim.simulate_offsets(offsets).force;
-        let filtered = filtfilt(&sim.filter, &force);
+    // the simulated force along the whole run (the affine prediction is the force only up to
+    // the window end plus the settle distance; after it, e.g. at the rail's end, it goes
+    // negative where the head leaves the rail)
+    let curve = |force: &[f64], name: &str, what: &str| -> Result<(), AppError> {
+        let filtered = filtfilt(&sim.filter, force);
         let svg = figures::nominal_force(
             &x,
-            &force,
+            force,
             &filtered,
             sim.window,
             &lines,
@@ -478,10 +483,16 @@ fn write_results(
         let p = dir.join(name);
         write_atomic(&p, svg.as_bytes()).map_err(io_fail(&p))
     };
-    curve(&survey.offsets_m, "surveyed_force.svg", "as surveyed")?;
+    let surveyed = sim.simulate_offsets(&survey.offsets_m).force;
+    curve(&surveyed, "surveyed_force.svg", "as surveyed")?;
     if let Some(p) = r.plan.as_ref().filter(|p| p.feasible) {
         let c = corrected_offsets(survey, p);
-        curve(&c, "corrected_force.svg", "corrected by the plan")?;
+        // the corrected section's direct check (the survey itself when nothing is corrected)
+        curve(
+            corrected_force.unwrap_or(&surveyed),
+            "corrected_force.svg",
+            "corrected by the plan",
+        )?;
         let mut csv = String::from("support,x_m,measured_mm,adjust_mm,corrected_mm\n");
         for s in 0..c.len() {
             let m = survey.offsets_m[s];

@@ -14,8 +14,6 @@ use ocrtol::layout::{Case, SpansSettings, Values, evaluate, layout_study};
 use ocrtol::sim::Simulator;
 use ocrtol::study::Study;
 
-mod common;
-
 fn paper() -> Study {
     let text = std::fs::read_to_string("studies/support-height-errors.toml").unwrap();
     let s = Study::from_toml(&text).unwrap();
@@ -68,7 +66,7 @@ fn generated_8m_layout_is_the_paper_section_with_its_sigma_star() {
 
     // σ*: `ocrtol tolerance`'s own function on the paper study vs the span study's evaluation
     let n = 1000;
-    let d = common::tmpdir("spans-paper");
+    let d = crate::common::tmpdir("spans-paper");
     let (tol, _) = tolerance(
         &base,
         &TolOptions {

@@ -5,13 +5,9 @@
 //! "is a file, not a folder"; supports counted from 0; the completion scripts know every
 //! subcommand.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{run, tmpdir};
 
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
+use crate::common::PAPER_STUDY as STUDY;
 
 #[test]
 fn quiet_prints_nothing_and_writes_files() {

@@ -6,10 +6,7 @@
 
 use std::process::Command;
 
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
+use crate::common::PAPER_STUDY as STUDY;
 
 fn ocrtol(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_ocrtol"))

@@ -5,8 +5,7 @@
 //! `[spans]`); the output is itself a study that checks to the same derived values; bad studies
 //! exit 2 naming the file and the key (and the line where TOML gives one), writing nothing.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{run, tmpdir};
 
 /// The `#` lines of the output (derived values and estimates), without the model build time
 /// and the file name, which differ between runs and files.

@@ -7,8 +7,7 @@
 //! file at the printed precision (half a unit of the last printed digit); (c) a folder with a
 //! missing or corrupt file → exit code 2 naming the file, and nothing written.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{run, tmpdir};
 
 /// Title and axis descriptions every figure must show.
 const EXPECTED: &[(&str, &[&str])] = &[

@@ -9,15 +9,11 @@
 //! that fails (exit 3) leaves no temporary folder; `simulate` does not replace the study record
 //! of another command's result without `--force`.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{run, tmpdir};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
+use crate::common::PAPER_STUDY as STUDY;
 
 fn mc(out: &Path, samples: &str, sigma: &str, extra: &[&str]) -> (i32, String, String) {
     let mut a = vec![

@@ -14,16 +14,12 @@
 //! rerun to the same indicators. (5) offset_std_mm is σ for `normal`, σ·T/√3 for `uniform` and
 //! σ·0.98658 for `truncated-normal` at T = 3, and the sampled offsets have that std.
 
-mod common;
-use common::{assert_units_cover, run, tmpdir};
+use crate::common::{assert_units_cover, run, tmpdir};
 
 use std::collections::HashMap;
 use std::path::Path;
 
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
+use crate::common::PAPER_STUDY as STUDY;
 
 const SAMPLES_COLUMNS: &[&str] = &[
     "sigma_mm",

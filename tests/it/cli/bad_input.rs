@@ -3,8 +3,7 @@
 //! Goal: exit code 2, one clear message on stderr that names the key (or the file, its line and
 //! the support) and the value, and no output folder left behind.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{run, tmpdir};
 
 fn bad_study(tag: &str, toml: &str, must: &[&str]) {
     let d = tmpdir(tag);

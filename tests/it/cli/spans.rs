@@ -11,36 +11,12 @@
 //! wall-time fields (`elapsed_s`, `layouts_s`, `refinement_s`) are removed, and layouts.csv and
 //! candidates.csv are identical byte for byte.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{assert_study_refused, run, study_with};
 use serde_json::Value;
 use std::path::PathBuf;
 
-fn study_with(tag: &str, body: &str) -> (std::path::PathBuf, std::path::PathBuf) {
-    let d = tmpdir(tag);
-    let study = d.join("study.toml");
-    std::fs::write(&study, format!("name = \"t\"\n{body}\n")).unwrap();
-    (d, study)
-}
-
 fn bad(tag: &str, body: &str, must: &[&str]) {
-    let (d, study) = study_with(tag, body);
-    let out = d.join("out");
-    let (code, stdout, stderr) = run(&[
-        "spans",
-        study.to_str().unwrap(),
-        "--samples",
-        "20",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{tag}: exit code {code}, stderr {stderr}");
-    assert!(stdout.is_empty(), "{tag}: {stdout}");
-    for m in must {
-        assert!(stderr.contains(m), "{tag}: {m:?} not in {stderr:?}");
-    }
-    assert!(!out.exists(), "{tag}: output folder left behind");
-    std::fs::remove_dir_all(&d).unwrap();
+    assert_study_refused(tag, "spans", body, must);
 }
 
 /// Runs `ocrtol spans` on a study of `body` with `samples` per layout (and `extra` options)
@@ -195,7 +171,7 @@ fn one_and_two_threads_give_the_same_files() {
         ] {
             assert!(v.get(k).is_some(), "missing {k}");
         }
-        common::assert_units_cover(&v, "spans --json");
+        crate::common::assert_units_cover(&v, "spans --json");
         assert!(v["command_line"].as_str().unwrap().contains("spans"));
         let layouts = v["layouts"].as_array().unwrap();
         assert_eq!(layouts.len(), 4);

@@ -6,8 +6,6 @@
 //! last exactly 1; the trace is bit-identical with and without it; without a terminal the
 //! command prints no bar (stderr empty).
 
-mod common;
-
 use ocrtol::sim::run::{ContactLaw, LaneInputs, PROGRESS_CALLS};
 use ocrtol::sim::{ModelSettings, Simulator, Snapshot, Trace};
 
@@ -140,7 +138,7 @@ fn simulate_without_a_terminal_prints_no_bar() {
         env!("CARGO_MANIFEST_DIR"),
         "/studies/support-height-errors.toml"
     );
-    let (code, out, err) = common::run(&["simulate", study]);
+    let (code, out, err) = crate::common::run(&["simulate", study]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("19551 steps"), "{out}");
     assert_eq!(err, "", "stderr");

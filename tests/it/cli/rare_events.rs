@@ -10,20 +10,16 @@
 //! [0.5, 1] × 1e-4), and σ* is below the 11.2–11.6 mm of p_loss_max = 0.01; uniform errors exit
 //! 2 naming the distribution.
 
-mod common;
-use common::{assert_units_cover, run, tmpdir};
-
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
+use crate::common::{
+    PAPER_STUDY, assert_refused, assert_units_cover, paper_study_with, run, tmpdir,
+};
 
 #[test]
 fn montecarlo_rare_events_json() {
     let d = tmpdir("rare-mc");
     let (code, out, err) = run(&[
         "montecarlo",
-        STUDY,
+        PAPER_STUDY,
         "--samples",
         "300",
         "--sigma-mm",
@@ -59,12 +55,7 @@ fn montecarlo_rare_events_json() {
 #[test]
 fn tolerance_judges_a_rare_loss_limit_by_importance_sampling() {
     let d = tmpdir("rare-tol");
-    let text = std::fs::read_to_string(STUDY)
-        .unwrap()
-        .replace("p_loss_max = 0.01", "p_loss_max = 0.0001");
-    assert!(text.contains("p_loss_max = 0.0001"));
-    let study = d.join("rare.toml");
-    std::fs::write(&study, text).unwrap();
+    let study = paper_study_with(&d, "rare.toml", "p_loss_max = 0.01", "p_loss_max = 0.0001");
     let (code, out, err) = run(&[
         "tolerance",
         study.to_str().unwrap(),
@@ -95,22 +86,19 @@ fn tolerance_judges_a_rare_loss_limit_by_importance_sampling() {
     assert!(up <= 1e-4 && up > 0.5e-4, "{up}");
     assert_units_cover(&v, "--json");
     // uniform errors: no rare-event estimate
-    let uni = d.join("uniform.toml");
-    std::fs::write(
-        &uni,
-        std::fs::read_to_string(STUDY)
-            .unwrap()
-            .replace("distribution = \"normal\"", "distribution = \"uniform\""),
-    )
-    .unwrap();
-    let (code, _, err) = run(&[
+    let uni = paper_study_with(
+        &d,
+        "uniform.toml",
+        "distribution = \"normal\"",
+        "distribution = \"uniform\"",
+    );
+    let args = [
         "montecarlo",
         uni.to_str().unwrap(),
         "--rare-events",
         "--samples",
         "10",
-    ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("normal") && err.contains("uniform"), "{err}");
+    ];
+    assert_refused("uniform", &args, &["normal", "uniform"]);
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -5,13 +5,9 @@
 //! and p_loss does not decrease with σ; (3) bad options exit with code 2, name the option (not
 //! the study file) and write nothing.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{run, tmpdir};
 
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
+use crate::common::PAPER_STUDY as STUDY;
 
 fn strip_timings(v: &mut serde_json::Value) {
     match v {

@@ -7,23 +7,17 @@
 //! smallest std the bounds allow); a CSV survey by x gives the same verdict as the plain one; bad
 //! input exits 2 naming the line or the option.
 
-mod common;
-use common::{assert_units_cover, run, tmpdir};
+use crate::common::{assert_refused, assert_units_cover, paper_study_with, run_json, tmpdir};
 use std::path::{Path, PathBuf};
-
-const STUDY: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/studies/support-height-errors.toml"
-);
 
 /// The tight study and a failing survey (plain format) in `d`.
 fn setup(d: &Path) -> (PathBuf, PathBuf, Vec<f64>) {
-    let text = std::fs::read_to_string(STUDY)
-        .unwrap()
-        .replace("std_max_ratio = 0.3", "std_max_ratio = 0.15");
-    assert!(text.contains("std_max_ratio = 0.15"));
-    let study = d.join("tight.toml");
-    std::fs::write(&study, text).unwrap();
+    let study = paper_study_with(
+        d,
+        "tight.toml",
+        "std_max_ratio = 0.3",
+        "std_max_ratio = 0.15",
+    );
     let mut v = vec![0.0; 50];
     let mut s: u64 = 12345;
     for x in v.iter_mut().take(49).skip(1) {
@@ -38,18 +32,12 @@ fn setup(d: &Path) -> (PathBuf, PathBuf, Vec<f64>) {
     (study, survey, v)
 }
 
-fn json(args: &[&str]) -> (i32, serde_json::Value, String) {
-    let (code, out, err) = run(args);
-    let v = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out} / {err}"));
-    (code, v, err)
-}
-
 #[test]
 fn failing_survey_gets_a_valid_plan_and_files() {
     let d = tmpdir("asbuilt-plan");
     let (study, survey, offsets) = setup(&d);
     let out = d.join("out");
-    let (code, v, err) = json(&[
+    let (code, v, err) = run_json(&[
         "asbuilt",
         study.to_str().unwrap(),
         "--offsets-mm",
@@ -112,7 +100,7 @@ fn failing_survey_gets_a_valid_plan_and_files() {
     assert!(svg.contains("corrected by the plan"));
     // `--margin 0` still keeps 1 mN: a plan exactly on the std limit failed the direct check
     // by clarabel's round-off (review of issue 10: exit 1, "NOT VALID")
-    let (code, v, err) = json(&[
+    let (code, v, err) = run_json(&[
         "asbuilt",
         study.to_str().unwrap(),
         "--offsets-mm",
@@ -134,7 +122,7 @@ fn passing_section_has_an_empty_plan_and_csv_by_x_is_the_same_survey() {
     let (study, survey, offsets) = setup(&d);
     let zeros = d.join("zeros.txt");
     std::fs::write(&zeros, "0\n".repeat(50)).unwrap();
-    let (code, v, err) = json(&[
+    let (code, v, err) = run_json(&[
         "asbuilt",
         study.to_str().unwrap(),
         "--offsets-mm",
@@ -158,14 +146,14 @@ fn passing_section_has_an_empty_plan_and_csv_by_x_is_the_same_survey() {
     }
     let by_x = d.join("survey.csv");
     std::fs::write(&by_x, csv).unwrap();
-    let a = json(&[
+    let a = run_json(&[
         "asbuilt",
         study.to_str().unwrap(),
         "--offsets-mm",
         survey.to_str().unwrap(),
         "--json",
     ]);
-    let b = json(&[
+    let b = run_json(&[
         "asbuilt",
         study.to_str().unwrap(),
         "--offsets-mm",
@@ -182,7 +170,7 @@ fn passing_section_has_an_empty_plan_and_csv_by_x_is_the_same_survey() {
 fn corrections_too_small_exit_3_with_the_smallest_std() {
     let d = tmpdir("asbuilt-infeasible");
     let (study, survey, _) = setup(&d);
-    let (code, v, err) = json(&[
+    let (code, v, err) = run_json(&[
         "asbuilt",
         study.to_str().unwrap(),
         "--offsets-mm",
@@ -253,12 +241,7 @@ fn bad_input_exits_2_naming_the_line_or_option() {
             f.to_str().unwrap(),
         ];
         args.extend_from_slice(extra);
-        let (code, out, err) = run(&args);
-        assert_eq!(code, 2, "{tag}: {err}");
-        assert!(out.is_empty(), "{tag}: {out}");
-        for m in must {
-            assert!(err.contains(m), "{tag}: {m:?} not in {err:?}");
-        }
+        let err = assert_refused(tag, &args, must);
         if tag != "adjust" {
             assert!(
                 err.contains(f.to_str().unwrap()),

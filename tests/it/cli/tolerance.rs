@@ -7,34 +7,15 @@
 //! for p_loss_max, issue 12) → exit code 3 saying which limit and why; a good run → one JSON object with the documented keys, a σ* > 0,
 //! T = 3σ*, and tolerance.json, thresholds.csv (one row per sample), curves.csv in the folder.
 
-mod common;
-use common::{run, tmpdir};
+use crate::common::{self, assert_study_refused, run, tmpdir};
 
+/// A study of the reference model with these `[limits]` lines: (folder, study file).
 fn study_with(tag: &str, limits: &str) -> (std::path::PathBuf, std::path::PathBuf) {
-    let d = tmpdir(tag);
-    let study = d.join("study.toml");
-    std::fs::write(&study, format!("name = \"t\"\n[limits]\n{limits}\n")).unwrap();
-    (d.clone(), study)
+    common::study_with(tag, &format!("[limits]\n{limits}"))
 }
 
 fn bad(tag: &str, limits: &str, must: &[&str]) {
-    let (d, study) = study_with(tag, limits);
-    let out = d.join("out");
-    let (code, stdout, stderr) = run(&[
-        "tolerance",
-        study.to_str().unwrap(),
-        "--samples",
-        "20",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{tag}: exit code {code}, stderr {stderr}");
-    assert!(stdout.is_empty(), "{tag}: {stdout}");
-    for m in must {
-        assert!(stderr.contains(m), "{tag}: {m:?} not in {stderr:?}");
-    }
-    assert!(!out.exists(), "{tag}: output folder left behind");
-    std::fs::remove_dir_all(&d).unwrap();
+    assert_study_refused(tag, "tolerance", &format!("[limits]\n{limits}"), must);
 }
 
 #[test]

@@ -1,0 +1,11 @@
+//! cli
+mod asbuilt;
+mod bad_input;
+mod check;
+mod montecarlo;
+mod quiet_and_messages;
+mod rare_events;
+mod simulate_outputs;
+mod simulate_progress;
+mod spans;
+mod tolerance;

@@ -1,0 +1,4 @@
+//! files
+mod report_from_results;
+mod result_files;
+mod runs_lose_nothing;

@@ -1,0 +1,15 @@
+//! physics
+mod cantilever_shear_closed_form;
+mod convergence_paper_case;
+mod free_vibration_energy;
+mod hht_sdof_dissipation_closed_form;
+mod modal_matches_banded;
+mod moving_load_fryba;
+mod newmark_sdof_exact;
+mod pantograph_eigenfrequencies;
+mod pantograph_rigid_sinusoid_frequency_response;
+mod paper_case_span_passing_frequency;
+mod simply_supported_eigenfrequencies;
+mod start_procedures_and_integrators;
+mod start_transient_paper_sigma10;
+mod static_equilibrium_paper_section;

@@ -1,0 +1,3 @@
+//! spans
+mod layout_rule_paper_section;
+mod optimiser_known_minimum;

@@ -1,0 +1,3 @@
+//! tolerance
+mod exact_search_and_brute_force;
+mod single_support_closed_form;

@@ -1,7 +1,8 @@
 //! Source: docs/model.md, "The property the tool rests on": while the head stays in contact the response is
 //! affine in the support offsets, so the surrogate must reproduce direct simulation exactly.
 //! Setup: the paper study (σ = 0, 1, 3.5, 10 mm, its seed), plus σ = 25 mm where most samples
-//! lose contact. Per σ: the first 20 samples, plus up to 5 samples whose affine prediction loses
+//! lose contact. Per σ: the first 20 samples (paper-scale version, `scripts/validate`) or 6 (CI;
+//! at σ = 0 they are all the nominal section), plus up to 5 samples whose affine prediction loses
 //! contact anywhere and up to 3 that lose it inside the window (scanning all 10 000 samples at
 //! 10 and 25 mm, 3000 below): these go through the snapshot-resumed direct fallback.
 //! Samples whose prediction loses contact only after the window end plus the filter's settle
@@ -16,6 +17,18 @@ use ocrtol::surrogate::{AffineSurrogate, SampleMethod};
 
 #[test]
 fn surrogate_indicators_equal_direct_simulation() {
+    check(6);
+}
+
+#[test]
+#[ignore = "paper scale (the first 20 samples per σ, about 25 s): scripts/validate"]
+fn surrogate_indicators_equal_direct_simulation_paper_scale() {
+    check(20);
+}
+
+/// The comparison on the first `first` samples per σ plus the samples whose prediction loses
+/// contact.
+fn check(first: u64) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
     let sur = AffineSurrogate::build(&sim);
     let e = ErrorSettings::default();
@@ -33,13 +46,13 @@ fn surrogate_indicators_equal_direct_simulation() {
     assert!(work[..rel].iter().all(|&f| f > 0.0));
     for sigma_mm in [0.0, 1.0, 3.5, 10.0, 25.0] {
         let s = sigma_mm * 1e-3;
-        let mut ids: Vec<u64> = (0..20).collect();
+        let mut ids: Vec<u64> = (0..first).collect();
         // Samples whose prediction loses contact anywhere (first 5) and inside the window
         // (first 3), among the study's 10 000 (3000 where none is expected).
         let scan = if sigma_mm >= 10.0 { 10_000 } else { 3000 };
         let win = sim.window_steps.clone();
         let (mut anywhere, mut in_window) = (Vec::new(), Vec::new());
-        for i in 20..scan {
+        for i in first..scan {
             if anywhere.len() >= 5 && in_window.len() >= 3 {
                 break;
             }

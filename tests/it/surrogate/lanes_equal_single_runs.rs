@@ -1,13 +1,15 @@
 //! Source: docs/model.md, "The surrogate": a sample whose prediction loses contact is simulated
 //! directly from the last stored state before its first predicted loss; the exact method's
 //! probes run such samples as lanes of one run (`AffineSurrogate::evaluate_lanes`).
-//! Setup: the paper case (defaults), the paper study's draws (seed 20240611) of samples 0..400
-//! at σ = 25 mm (where most of them, 343, lose contact), evaluated one direct run per
+//! Setup: the paper case (defaults), the paper study's draws (seed 20240611) of samples 0..80 in
+//! CI, 0..400 in the paper-scale version (`scripts/validate`), at σ = 25 mm (where most of them
+//! lose contact: 343 of 400), evaluated one direct run per
 //! sample (`evaluate_batch`) and as lanes of 8 and of 3 (groups resume from the earliest state
 //! of their members, so lanes start at other records than their own runs).
 //! Goal: the same method per sample and the same loss flags, every window indicator within
 //! 1e-6 N (the bound `surrogate_equals_direct` uses between prediction and direct simulation;
-//! the start state differs only by round-off), at least 50 samples simulated directly.
+//! the start state differs only by round-off), at least 50 samples simulated directly (so the
+//! 8-lane groups are full and resume from states other than their own).
 
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::sampling::standard_draws;
@@ -16,11 +18,22 @@ use ocrtol::surrogate::{AffineSurrogate, SampleMethod};
 
 #[test]
 fn lanes_give_the_direct_runs_of_single_samples() {
+    check(80);
+}
+
+#[test]
+#[ignore = "paper scale (400 samples, about 50 s): scripts/validate"]
+fn lanes_give_the_direct_runs_of_single_samples_paper_scale() {
+    check(400);
+}
+
+/// The comparison on the paper study's samples 0..`samples` at σ = 25 mm.
+fn check(samples: u64) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
     let sur = AffineSurrogate::build(&sim);
     let nk = sur.free_supports();
     // the free supports' offsets δ = σ·z (all supports but the two end ones)
-    let ds: Vec<Vec<f64>> = (0..400)
+    let ds: Vec<Vec<f64>> = (0..samples)
         .map(|i| {
             let z = standard_draws(20240611, i, nk, Distribution::Normal, 3.0);
             z.iter().map(|v| v * 0.025).collect()

@@ -1,7 +1,9 @@
 //! Source: issue 7's verification list; docs/model.md, "Acceptance limits and the tolerance".
 //! Setup: the paper study's section and limits (window std ≤ 0.3 × mean exceeded by at most 5 %,
-//! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds), its 10 000 samples of
-//! seed 20240611.
+//! contact loss in at most 1 %, 95 % one-sided Clopper–Pearson bounds). The paper-scale version
+//! (`scripts/validate`) takes the paper study's 10 000 samples of seed 20240611; the CI version
+//! the first 2 000 samples of seed 2 (the paper seed's first 2 000 hold no finite threshold
+//! resolved by direct simulation, seed 2's hold 4, so (d) is still exercised).
 //! Goal: (a) the exact σ* from the sorted per-sample thresholds lies in the argmin root search's
 //! final bracket (passing, failing], at most its tolerance (1 µm) wide;
 //! (b) a plain Monte Carlo with the same seed at σ*·(1 − 1e-6) satisfies every limit and one at
@@ -9,7 +11,7 @@
 //! nonlinear simulations at 0.99·σᵢ and 1.01·σᵢ fall on either side of the limit (pass below,
 //! fail above) wherever σᵢ is finite and reached while the prediction is affine; (d) the same
 //! for the (first 10) finite thresholds resolved by direct simulation (Brent beyond the outside
-//! touch; 6 in this study), and for
+//! touch; 6 in the paper study, 4 in the CI version), and for
 //! 10 samples resolved as passing up to the cap, direct runs at three σ between their touch and
 //! the cap pass too (the assumption that lets one run at the cap stand for the whole interval);
 //! (e) resolving only up to the overall optimistic bound (`Resolve::Binding`, `ocrtol spans`)
@@ -25,6 +27,18 @@ use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_
 
 #[test]
 fn exact_sigma_star_equals_search_and_brute_force() {
+    check(2_000, 2, 4);
+}
+
+#[test]
+#[ignore = "paper scale (10 000 samples, about 1.5 min): scripts/validate"]
+fn exact_sigma_star_equals_search_and_brute_force_paper_scale() {
+    check(10_000, 20240611, 5);
+}
+
+/// The checks (a)–(e) on the first `samples` samples of `seed`; at least `min_direct` finite
+/// thresholds resolved by direct simulation must be bracketed.
+fn check(samples: usize, seed: u64, min_direct: usize) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
     let sur = AffineSurrogate::build(&sim);
     let nominal = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
@@ -34,7 +48,8 @@ fn exact_sigma_star_equals_search_and_brute_force() {
     };
     let criteria = Criteria::new(&limits);
     let errors = ErrorSettings {
-        samples: 10_000,
+        samples,
+        seed,
         ..Default::default()
     };
     let n = errors.samples;
@@ -194,9 +209,10 @@ fn exact_sigma_star_equals_search_and_brute_force() {
         "directly resolved thresholds bracketed: {bracketed} of {finite_direct}; passing to the \
          cap checked: {passing}"
     );
-    // the paper study has 6 finite thresholds beyond an outside touch: all are checked
+    // every finite threshold beyond an outside touch (6 in the paper study, 4 in the CI
+    // version) is checked, up to 10
     assert!(
-        bracketed == finite_direct.min(10) && bracketed >= 5,
+        bracketed == finite_direct.min(10) && bracketed >= min_direct,
         "{bracketed}"
     );
     assert!(passing >= 10, "{passing}");

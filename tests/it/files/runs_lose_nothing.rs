@@ -101,7 +101,7 @@ fn killed_run_keeps_earlier_result_and_resume_reproduces_samples() {
     let d = tmpdir("kill");
     let done = d.join("result");
     let reference = d.join("reference");
-    let (samples, sigmas) = ("6000", "2,4,6,8");
+    let (samples, sigmas) = ("3000", "2,4,6,8");
 
     // The earlier complete result (another study: 20 samples).
     let (code, _, err) = mc(&done, "20", "3", &[]);

@@ -4,7 +4,8 @@
 //! lose contact. Per σ: the first 20 samples (paper-scale version, `scripts/validate`) or 6 (CI;
 //! at σ = 0 they are all the nominal section), plus up to 5 samples whose affine prediction loses
 //! contact anywhere and up to 3 that lose it inside the window (scanning all 10 000 samples at
-//! 10 and 25 mm, 3000 below): these go through the snapshot-resumed direct fallback.
+//! 10 and 25 mm, 3000 below at paper scale, 500 in CI): these go through the snapshot-resumed
+//! direct fallback.
 //! Samples whose prediction loses contact only after the window end plus the filter's settle
 //! distance (the nominal run does, in the last end span) stay with the prediction.
 //! Goal: every indicator of every sample equal to the direct nonlinear simulation from the start
@@ -17,18 +18,18 @@ use ocrtol::surrogate::{AffineSurrogate, SampleMethod};
 
 #[test]
 fn surrogate_indicators_equal_direct_simulation() {
-    check(6);
+    check(6, 500);
 }
 
 #[test]
 #[ignore = "paper scale (the first 20 samples per σ, about 25 s): scripts/validate"]
 fn surrogate_indicators_equal_direct_simulation_paper_scale() {
-    check(20);
+    check(20, 3000);
 }
 
 /// The comparison on the first `first` samples per σ plus the samples whose prediction loses
-/// contact.
-fn check(first: u64) {
+/// contact (among the first `scan_small` below σ = 10 mm).
+fn check(first: u64, scan_small: u64) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
     let sur = AffineSurrogate::build(&sim);
     let e = ErrorSettings::default();
@@ -48,8 +49,8 @@ fn check(first: u64) {
         let s = sigma_mm * 1e-3;
         let mut ids: Vec<u64> = (0..first).collect();
         // Samples whose prediction loses contact anywhere (first 5) and inside the window
-        // (first 3), among the study's 10 000 (3000 where none is expected).
-        let scan = if sigma_mm >= 10.0 { 10_000 } else { 3000 };
+        // (first 3), among the study's 10 000 (`scan_small` where none is expected).
+        let scan = if sigma_mm >= 10.0 { 10_000 } else { scan_small };
         let win = sim.window_steps.clone();
         let (mut anywhere, mut in_window) = (Vec::new(), Vec::new());
         for i in first..scan {

@@ -3,13 +3,13 @@
 //! case), with the static-contact start at rest (`initial_velocity = "rest"`, the earlier
 //! procedure) and in the moving-load state (the default). Where a sample first loses contact is
 //! read off its affine prediction, which is exact up to the first loss.
-//! Goal: print, for README, where the first losses lie (before the window, in it, after it),
+//! Goal: print, for docs/assumptions.md (11), where the first losses lie (before the window, in it, after it),
 //! the direct fallbacks, p_loss_any, and the largest change of any window indicator over the
 //! first 200 samples; assert that the moving-load start removes the start losses (no first loss
 //! within the run-in) and sends fewer samples to direct simulation, while the window indicators
 //! move by less than 1 N.
-//! Run: `cargo test --release --test start_transient_paper_sigma10 -- --ignored --nocapture`
-//! (about a minute; ignored by default because it evaluates 2 × 10 000 samples).
+//! Run: `scripts/validate physics::start_transient_paper_sigma10` (about a minute; ignored by
+//! default because it evaluates 2 × 10 000 samples).
 
 use ocrtol::sim::{InitialVelocity, ModelSettings, Simulator};
 use ocrtol::stats::sampling::standard_draws;
@@ -98,7 +98,7 @@ fn figures(iv: InitialVelocity) -> Figures {
 }
 
 #[test]
-#[ignore = "measurement for README: 2 × 10 000 samples, about a minute"]
+#[ignore = "measurement for docs/assumptions.md (11): 2 × 10 000 samples, about a minute; scripts/validate"]
 fn start_transient_at_sigma_10_mm() {
     let rest = figures(InitialVelocity::Rest);
     let moving = figures(InitialVelocity::MovingLoad);

@@ -11,7 +11,7 @@ use crate::study::Study;
 
 use super::AppError;
 
-/// The measured figures the estimates scale (README, "Speed", this 2-core machine, quiet).
+/// The measured figures the estimates scale (docs/performance.md, this 2-core machine, quiet).
 mod measured {
     /// Time steps of the paper case the figures below were measured on.
     pub const STEPS: f64 = 19_551.0;
@@ -210,7 +210,7 @@ pub fn check_text(path: &Path, r: &CheckReport) -> String {
     }
     let _ = writeln!(
         t,
-        "# estimated wall time (an estimate: README \"Speed\" figures of a quiet 2-core machine scaled by \
+        "# estimated wall time (an estimate: docs/performance.md figures of a quiet 2-core machine scaled by \
          steps, supports and samples; load and cores change it by 2× and more):"
     );
     for (cmd, secs, what) in &r.estimates {

@@ -45,9 +45,9 @@ pub struct McOptions {
 pub struct McSummary {
     /// Version of this file's layout.
     pub format_version: u32,
-    /// Fingerprint of the study's physics (see README, "Reading the report").
+    /// Fingerprint of the study's physics (see docs/guide.md, "Reading the report").
     pub model_hash: String,
-    /// Fingerprint of the whole resolved study (see README, "Commands": replacing and resuming).
+    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run folders").
     pub study_hash: String,
     /// Study name.
     pub study: String,
@@ -336,7 +336,7 @@ struct ProgressCase {
 const PROGRESS: &str = "progress.json";
 const EXACT_RUNNING: &str = "indicators.in-progress.csv";
 
-/// Memory a Monte Carlo takes per sample [bytes], measured (README, "Commands"): one σ case is
+/// Memory a Monte Carlo takes per sample [bytes], measured (docs/performance.md): one σ case is
 /// held at a time (its per-sample indicators, twice while the list grows, and the summary's
 /// copies); rows are streamed to the files.
 pub const MC_BYTES_PER_SAMPLE: u64 = 300;

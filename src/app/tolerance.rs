@@ -50,7 +50,7 @@ pub struct TolOptions {
     pub force: bool,
 }
 
-/// Memory a tolerance run takes per sample [bytes], measured (README, "Commands"): the
+/// Memory a tolerance run takes per sample [bytes], measured (docs/performance.md): the
 /// per-sample thresholds, moments and indicators of the samples and of the confirmation run.
 pub const TOL_BYTES_PER_SAMPLE: u64 = 400;
 
@@ -113,9 +113,9 @@ pub struct ConfirmedCriterion {
 pub struct ToleranceReport {
     /// Version of this file's layout.
     pub format_version: u32,
-    /// Fingerprint of the study's physics (see README, "Reading the report").
+    /// Fingerprint of the study's physics (see docs/guide.md, "Reading the report").
     pub model_hash: String,
-    /// Fingerprint of the whole resolved study (see README, "Commands": replacing results).
+    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run folders").
     pub study_hash: String,
     /// Study name.
     pub study: String,
@@ -144,7 +144,7 @@ pub struct ToleranceReport {
     /// The tolerance to specify, ± k·σ* [mm].
     pub tolerance_mm: f64,
     /// Population standard deviation of the offsets sampled at σ* [mm] (σ* for `normal`; see
-    /// README on what σ means for `truncated-normal` and `uniform`).
+    /// docs/reference/study-file.md, `[errors]`, on what σ means for `truncated-normal` and `uniform`).
     pub offset_std_at_sigma_star_mm: f64,
     /// Study key of the binding limit.
     pub active_limit: String,

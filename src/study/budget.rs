@@ -83,7 +83,7 @@ pub fn check_spans(s: &SectionSettings) -> Result<(), ModelError> {
             value,
             &format!(
                 "{spans} spans of at least one rail element each exceed the budget of \
-                 {MAX_ELEMENTS} elements per study (README, study-file reference)"
+                 {MAX_ELEMENTS} elements per study (docs/reference/study-file.md, size budgets)"
             ),
         ));
     }
@@ -111,7 +111,7 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
             &format!(
                 "{} rail elements on the {len} m section exceed the budget of {MAX_ELEMENTS} \
                  elements per study (the model build would take about {}, {} kB per element); \
-                 use element_length_m ≥ {fit} m (README, study-file reference)",
+                 use element_length_m ≥ {fit} m (docs/reference/study-file.md, size budgets)",
                 count(elements),
                 gib(elements * BUILD_BYTES_PER_ELEMENT),
                 BUILD_BYTES_PER_ELEMENT / 1e3,
@@ -154,8 +154,8 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
                 "{} time steps of {} ms at {} km/h over {:.3} m (x = {:.3} to {:.3} m) exceed \
                  the budget of {MAX_STEPS} steps per simulation (the surrogate of montecarlo, \
                  tolerance and spans would hold about {memory}, {SURROGATE_BYTES_PER_STEP_LANE} \
-                 bytes per step and each of its {lanes} lanes); {fit} (README, study-file \
-                 reference)",
+                 bytes per step and each of its {lanes} lanes); {fit} (docs/reference/study-file.md, \
+                 size budgets)",
                 count(ext.steps),
                 run.dt_ms,
                 run.speed_kmh,

@@ -205,7 +205,7 @@ fn timed(tag: &str, command: &str, toml: &str) -> (i32, String, f64) {
     (code, stderr, secs)
 }
 
-// What: studies whose counts are beyond the study budgets (README, study-file reference:
+// What: studies whose counts are beyond the study budgets (docs/reference/study-file.md, size budgets:
 // 1 000 000 time steps, 50 000 rail elements). Setup: `run.speed_kmh = 0.001` (2.5e9 steps;
 // before the budget `simulate` and `check` aborted on a 122 GB allocation, exit 134),
 // `run.dt_ms = 1e-5`, `rail.element_length_m = 1e-5` (3.6e7 elements; `check` hung),

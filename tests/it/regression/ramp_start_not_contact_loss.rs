@@ -3,7 +3,7 @@
 //! (p_loss_any = 1) and the surrogate's first predicted loss was record 0. Found in review of
 //! the Monte Carlo layer. The ramp itself (uplift below F0) is part of the start procedure:
 //! on the paper case at 130 km/h the head leaves the rail at x = 10.9–16.0 m, with less than
-//! 20 N of uplift, and that must not count either (README, assumption 5).
+//! 20 N of uplift, and that must not count either (docs/assumptions.md, 5).
 //! Setup: paper case with `start = "ramp"` (ramp over 1 s = 36.1 m), nominal offsets and
 //! sample 0 at σ = 3.5 mm.
 //! Goal: record 0 is exactly 0 N and the force really is 0 somewhere during the ramp (so the case

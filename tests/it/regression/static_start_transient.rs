@@ -3,7 +3,7 @@
 //! along a rail whose slope under it is set by the random offsets. The head then bounced: on the
 //! nominal paper section the force over the first 0.1 s ranged 87.9–126.3 N, and sample 269 of the
 //! paper study at σ = 10 mm (seed 20240611) lost contact at x = 16.8 m, 7.8 m after the start.
-//! Source: issue 6 and README assumption 11 (every DOF starts with the velocity of the
+//! Source: issue 6 and docs/assumptions.md, 11 (every DOF starts with the velocity of the
 //! moving-load state v·∂u_s/∂x_c, with the consistent acceleration; docs/model.md, "One
 //! simulation").
 //! Setup: the paper case, nominal and sample 269 at σ = 10 mm, with `initial_velocity = "rest"`

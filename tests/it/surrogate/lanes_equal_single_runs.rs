@@ -1,4 +1,4 @@
-//! Source: docs/model.md, "The surrogate": a sample whose prediction loses contact is simulated
+//! Source: docs/guide.md, "The surrogate, and why it is exact": a sample whose prediction loses contact is simulated
 //! directly from the last stored state before its first predicted loss; the exact method's
 //! probes run such samples as lanes of one run (`AffineSurrogate::evaluate_lanes`).
 //! Setup: the paper case (defaults), the paper study's draws (seed 20240611) of samples 0..80 in

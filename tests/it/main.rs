@@ -7,6 +7,7 @@ mod common;
 
 mod asbuilt;
 mod cli;
+mod docs;
 mod files;
 mod physics;
 mod rare;

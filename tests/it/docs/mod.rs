@@ -1,0 +1,2 @@
+//! docs
+mod reference_complete;

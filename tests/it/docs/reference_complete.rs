@@ -1,0 +1,142 @@
+//! Source: issue 18, point 5 ("a test that keeps docs true").
+//! Setup: the study keys are read from what `ocrtol check` prints as the resolved study of each
+//! bundled study (every default written out, `[spans]` included); the commands and long options
+//! from the clap command tree (`ocrtol::cli::Cli::command()`), not from a hand-written list.
+//! Goal: every key appears in docs/reference/study-file.md as `key` (in backticks), every table
+//! as `[table]`; every subcommand appears in a heading of docs/reference/commands.md and every
+//! long option as `--option` (not as the prefix of a longer option).
+
+use crate::common::run;
+use clap::CommandFactory;
+use ocrtol::cli::Cli;
+use std::collections::BTreeSet;
+
+fn doc(page: &str) -> String {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/reference/").to_string() + page;
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{p}: {e}"))
+}
+
+/// Table names and keys of a TOML value, recursively (array-of-tables entries included).
+fn collect(
+    v: &toml::Value,
+    table: &str,
+    tables: &mut BTreeSet<String>,
+    keys: &mut BTreeSet<String>,
+) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, x) in t {
+                let path = if table.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{table}.{k}")
+                };
+                match x {
+                    toml::Value::Table(_) => {
+                        tables.insert(path.clone());
+                        collect(x, &path, tables, keys);
+                    }
+                    toml::Value::Array(a) if a.iter().all(|e| e.is_table()) && !a.is_empty() => {
+                        tables.insert(path.clone());
+                        a.iter().for_each(|e| collect(e, &path, tables, keys));
+                    }
+                    _ => {
+                        keys.insert(k.clone());
+                    }
+                }
+            }
+        }
+        _ => unreachable!("a study is a table"),
+    }
+}
+
+#[test]
+fn every_resolved_study_key_is_in_the_study_file_reference() {
+    let page = doc("study-file.md");
+    let (mut tables, mut keys) = (BTreeSet::new(), BTreeSet::new());
+    for study in ["support-height-errors.toml", "span-whatif.toml"] {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/").to_string() + study;
+        let (code, out, err) = run(&["check", &path]);
+        assert_eq!(code, 0, "{study}: {err}");
+        let toml_text: String = out
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let v: toml::Value = toml::from_str(&toml_text).unwrap_or_else(|e| panic!("{study}: {e}"));
+        collect(&v, "", &mut tables, &mut keys);
+    }
+    assert!(
+        keys.len() > 60 && tables.contains("spans.optimise"),
+        "{keys:?} {tables:?}"
+    );
+    let missing: Vec<String> = keys
+        .iter()
+        .filter(|k| !page.contains(&format!("`{k}`")))
+        .chain(tables.iter().filter(|t| !page.contains(&format!("[{t}]"))))
+        .cloned()
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "docs/reference/study-file.md lacks {missing:?}"
+    );
+}
+
+/// Whether `page` holds `--name` not followed by a letter, digit or '-' (so `--out` is not
+/// found inside `--out-dir`).
+fn has_option(page: &str, name: &str) -> bool {
+    let pat = format!("--{name}");
+    page.match_indices(&pat).any(|(i, _)| {
+        page[i + pat.len()..]
+            .chars()
+            .next()
+            .is_none_or(|c| !(c.is_alphanumeric() || c == '-'))
+    })
+}
+
+#[test]
+fn every_command_and_long_option_is_in_the_commands_reference() {
+    let page = doc("commands.md");
+    let headings: Vec<&str> = page.lines().filter(|l| l.starts_with('#')).collect();
+    let root = Cli::command();
+    let mut missing = Vec::new();
+    let mut options = BTreeSet::new();
+    options.extend(
+        root.get_arguments()
+            .filter_map(|a| a.get_long())
+            .map(String::from),
+    );
+    let mut commands = 0;
+    for sub in root.get_subcommands() {
+        commands += 1;
+        let name = sub.get_name();
+        let in_heading = headings.iter().any(|h| {
+            h.split(|c: char| !(c.is_alphanumeric() || c == '-'))
+                .any(|w| w == name)
+        });
+        if !in_heading {
+            missing.push(format!("command {name} (in a heading)"));
+        }
+        options.extend(
+            sub.get_arguments()
+                .filter_map(|a| a.get_long())
+                .map(String::from),
+        );
+    }
+    // the tree as of issue 18: 8 commands, 19 long options (fewer means it was not read)
+    assert!(
+        commands >= 8 && options.len() >= 19,
+        "{commands} {options:?}"
+    );
+    assert!(has_option("`--out` DIR", "out") && !has_option("`--out-dir`", "out"));
+    missing.extend(
+        options
+            .iter()
+            .filter(|o| !has_option(&page, o))
+            .map(|o| format!("--{o}")),
+    );
+    assert!(
+        missing.is_empty(),
+        "docs/reference/commands.md lacks {missing:?}"
+    );
+}

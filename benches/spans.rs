@@ -1,4 +1,4 @@
-//! `cargo bench --bench spans`: one layout of `ocrtol spans` on the paper case (L = 8 m at
+//! `cargo bench --features bench --bench spans`: one layout of `ocrtol spans` on the paper case (L = 8 m at
 //! 130 km/h, the paper study's limits): model, nominal run, affine surrogate and the exact σ*
 //! of 1 000 samples, as `ocrtol spans` evaluates every layout and every refinement candidate;
 //! and the layout rule alone (cases and generated studies of `studies/span-whatif.toml`).

@@ -175,7 +175,7 @@ pub struct BestReport {
 pub struct SpansReport {
     /// Version of this file's layout.
     pub format_version: u32,
-    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run folders").
+    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run-folder safety").
     pub study_hash: String,
     /// Study name.
     pub study: String,

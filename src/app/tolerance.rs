@@ -115,7 +115,7 @@ pub struct ToleranceReport {
     pub format_version: u32,
     /// Fingerprint of the study's physics (see docs/guide.md, "Reading the report").
     pub model_hash: String,
-    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run folders").
+    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run-folder safety").
     pub study_hash: String,
     /// Study name.
     pub study: String,

@@ -1,4 +1,4 @@
-//! `cargo bench --features bench --bench asbuilt`: `ocrtol asbuilt` on the paper section (docs/model.md defaults,
+//! `cargo bench -p ocrtol-benches --bench asbuilt`: `ocrtol asbuilt` on the paper section (docs/model.md defaults,
 //! 50 supports): the verdict of a surveyed section and its plan, each including the model and
 //! surrogate build as the command runs them (targets: verdict ≤ 1 s, plan ≤ 3 s), and the SOCP
 //! alone. The survey is the first section of the paper study's σ = 10 mm samples that fails a

@@ -1,4 +1,4 @@
-//! `cargo bench --features bench --bench montecarlo`: the pieces of the paper study's Monte Carlo at the defaults:
+//! `cargo bench -p ocrtol-benches --bench montecarlo`: the pieces of the paper study's Monte Carlo at the defaults:
 //! building the surrogate (one 49-lane run), evaluating a batch of 64 samples through it at
 //! σ = 3.5 mm (no fallback), and one direct nonlinear simulation of a sample for comparison.
 //! Then the kernel choice of issue 11 item 18 in isolation: the batch rows h = G·D of the

@@ -1,4 +1,4 @@
-//! `cargo bench --features bench --bench rare`: rare-event estimation on the paper section (docs/model.md
+//! `cargo bench -p ocrtol-benches --bench rare`: rare-event estimation on the paper section (docs/model.md
 //! defaults): the half-spaces (‖g_t‖ of every window record, once per study) and the mixture
 //! importance-sampling estimate of P(contact loss in the window) at σ = 8 mm (P ≈ 2.2e-6) with
 //! 10 000 and 1 000 draws (target: 1e-6-level probabilities to 10 % relative error in < 10 s).

@@ -1,4 +1,4 @@
-//! `cargo bench --features bench --bench simulate`: the nominal paper case at the defaults (362 m section,
+//! `cargo bench -p ocrtol-benches --bench simulate`: the nominal paper case at the defaults (362 m section,
 //! 130 km/h, Δt = 0.5 ms, modal solver): the time loop of one simulation, the one-off model
 //! build (assembly, modal basis, contact shapes) that a study pays once, and the modal basis
 //! alone (255 modes below 150 Hz of the 3622-DOF rail).

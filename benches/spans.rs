@@ -1,4 +1,4 @@
-//! `cargo bench --features bench --bench spans`: one layout of `ocrtol spans` on the paper case (L = 8 m at
+//! `cargo bench -p ocrtol-benches --bench spans`: one layout of `ocrtol spans` on the paper case (L = 8 m at
 //! 130 km/h, the paper study's limits): model, nominal run, affine surrogate and the exact σ*
 //! of 1 000 samples, as `ocrtol spans` evaluates every layout and every refinement candidate;
 //! and the layout rule alone (cases and generated studies of `studies/span-whatif.toml`).
@@ -8,7 +8,11 @@ use ocrtol::layout::{cases, evaluate, layout_study};
 use ocrtol::study::Study;
 
 fn bench(c: &mut Criterion) {
-    let text = std::fs::read_to_string("studies/span-whatif.toml").unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../studies/span-whatif.toml"
+    ))
+    .unwrap();
     let base = Study::from_toml(&text).unwrap();
     base.validate().unwrap();
     let spans = base.spans.clone().unwrap();

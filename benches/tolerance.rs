@@ -1,7 +1,7 @@
-//! `cargo bench --features bench --bench tolerance`: the pieces of `ocrtol tolerance` on the paper study: the
+//! `cargo bench -p ocrtol-benches --bench tolerance`: the pieces of `ocrtol tolerance` on the paper study: the
 //! exact per-sample thresholds of 1 000 samples from the affine map (first touches by batched
 //! matrix products, window moments, closed forms), and the whole exact σ* of its 10 000 samples
-//! (thresholds, direct resolution of the 135 samples that leave the affine range, σ*).
+//! (thresholds, direct resolution of the 131 samples that leave the affine range, σ*).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ocrtol::sim::{ModelSettings, Simulator};

@@ -17,7 +17,7 @@ mod measured {
     pub const STEPS: f64 = 19_551.0;
     /// Supports of the paper case (the surrogate runs one lane per free support).
     pub const SUPPORTS: f64 = 50.0;
-    /// One simulation's time loop + indicators [s] (`cargo bench --features bench --bench simulate`).
+    /// One simulation's time loop + indicators [s] (`cargo bench -p ocrtol-benches --bench simulate`).
     pub const TIME_LOOP_S: f64 = 0.0338;
     /// Surrogate build of the paper case [s] (`montecarlo` bench, one 49-lane run).
     pub const SURROGATE_S: f64 = 0.6;
@@ -35,7 +35,7 @@ mod measured {
     /// threshold phase on both cores; about 7 s at 10 000 samples near 8 m).
     pub const EVALUATION_S: (f64, f64) = (0.8, 0.62e-3);
     /// `asbuilt --plan` beyond the model build: surrogate, verdict, the SOCP (30 ms) and the
-    /// direct check of the corrected section (`cargo bench --features bench --bench asbuilt`: 0.91 s in all with
+    /// direct check of the corrected section (`cargo bench -p ocrtol-benches --bench asbuilt`: 0.91 s in all with
     /// the builds) [s].
     pub const ASBUILT_PLAN_S: f64 = 0.1;
 }

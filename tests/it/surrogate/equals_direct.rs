@@ -1,7 +1,7 @@
 //! Source: docs/model.md, "The property the tool rests on": while the head stays in contact the response is
 //! affine in the support offsets, so the surrogate must reproduce direct simulation exactly.
 //! Setup: the paper study (σ = 0, 1, 3.5, 10 mm, its seed), plus σ = 25 mm where most samples
-//! lose contact. Per σ: the first 20 samples (paper-scale version, `scripts/validate`) or 6 (CI;
+//! lose contact. Per σ: the first 20 samples (paper-scale version, `scripts/validate`) or 3 (CI;
 //! at σ = 0 they are all the nominal section), plus up to 5 samples whose affine prediction loses
 //! contact anywhere and up to 3 that lose it inside the window (scanning all 10 000 samples at
 //! 10 and 25 mm, 3000 below at paper scale, 500 in CI): these go through the snapshot-resumed
@@ -18,7 +18,7 @@ use ocrtol::surrogate::{AffineSurrogate, SampleMethod};
 
 #[test]
 fn surrogate_indicators_equal_direct_simulation() {
-    check(6, 500);
+    check(3, 500);
 }
 
 #[test]

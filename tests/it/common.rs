@@ -77,6 +77,18 @@ pub fn run_json(args: &[&str]) -> (i32, serde_json::Value, String) {
     (code, v, err)
 }
 
+/// The reference model on a section of two 8 m spans (3 supports, so one free support), the
+/// start at the first support and the window over the middle 8 m (4 to 12 m): the section whose
+/// loss probability has a closed form in one normal offset.
+pub fn one_free_support() -> ocrtol::sim::ModelSettings {
+    let mut s = ocrtol::sim::ModelSettings::default();
+    s.section.spans_m = Some(vec![8.0, 8.0]);
+    s.run.x_start_m = Some(0.0);
+    s.window.start_m = Some(4.0);
+    s.window.end_m = Some(12.0);
+    s
+}
+
 /// Runs the `ocrtol` binary: (exit code, stdout, stderr).
 pub fn run(args: &[&str]) -> (i32, String, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_ocrtol"))

@@ -13,19 +13,15 @@
 //! either sign with seeds 12–14); for one record the estimate equals P_t to round-off
 //! (1e-12 relative) with every weight equal (standard error 0).
 
-use ocrtol::sim::{ModelSettings, Simulator};
+use crate::common::one_free_support;
+use ocrtol::sim::Simulator;
 use ocrtol::stats::normal::phi;
 use ocrtol::surrogate::AffineSurrogate;
 use ocrtol::surrogate::rare::{HalfSpaces, RareLimit};
 
 #[test]
 fn one_free_support_union_and_one_record_closed_forms() {
-    let mut s = ModelSettings::default();
-    s.section.spans_m = Some(vec![8.0, 8.0]);
-    s.run.x_start_m = Some(0.0);
-    s.window.start_m = Some(4.0);
-    s.window.end_m = Some(12.0);
-    let sim = Simulator::new(&s).unwrap();
+    let sim = Simulator::new(&one_free_support()).unwrap();
     let sur = AffineSurrogate::build(&sim);
     assert_eq!(sur.free_supports(), 1);
     let rows = sur.window_rows(false);

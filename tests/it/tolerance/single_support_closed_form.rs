@@ -18,7 +18,8 @@
 //! 95 % bound sits about 1.645 standard errors above the estimate; 4 leaves room for the sampling
 //! error of the estimate itself).
 
-use ocrtol::sim::{ModelSettings, Simulator};
+use crate::common::one_free_support;
+use ocrtol::sim::Simulator;
 use ocrtol::stats::normal::phi;
 use ocrtol::study::{ErrorSettings, JudgedIndicators, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
@@ -26,12 +27,7 @@ use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_
 
 #[test]
 fn single_support_loss_probability_closed_form() {
-    let mut s = ModelSettings::default();
-    s.section.spans_m = Some(vec![8.0, 8.0]);
-    s.run.x_start_m = Some(0.0);
-    s.window.start_m = Some(4.0);
-    s.window.end_m = Some(12.0);
-    let sim = Simulator::new(&s).unwrap();
+    let sim = Simulator::new(&one_free_support()).unwrap();
     assert_eq!(sim.supports(), 3);
     // offset d [m] of the middle support at which the window first loses contact (direct model)
     let loses = |d: f64| {

@@ -1,12 +1,12 @@
-//! F(t; δ) = F_nom(t) + g(t)·δ while the head stays in contact (docs/model.md, "A property to
-//! exploit"). The rail, supports and pantograph are linear and the offsets δ enter only through
-//! the static rail profile under the contact point, so one lock-step run of the *bilateral*
+//! F(t; δ) = F_nom(t) + g(t)·δ while the head stays in contact (docs/model.md, "The property the
+//! tool rests on"). The rail, supports and pantograph are linear and the offsets δ enter only
+//! through the static rail profile under the contact point, so one lock-step run of the *bilateral*
 //! contact model (F = k_p·gap, negative allowed) with 1 + (free supports) lanes gives F_nom and
-//! every column of g at once. For a sample whose prediction stays > 0 at every record, the
-//! penalty model takes the same path (the max(0, ·) never acts), so the prediction *is* the
-//! simulation. Any other sample loses contact for certain at its first non-positive record; it is
-//! simulated directly with the penalty model, resumed from the stored state (nominal state +
-//! sensitivity states · δ) at the last snapshot before that record.
+//! every column of g at once. For a sample whose prediction stays > 0 at every record, the penalty
+//! model takes the same path (the max(0, ·) never acts), so the prediction *is* the simulation. Any
+//! other sample loses contact for certain at its first non-positive record; it is simulated
+//! directly with the penalty model, resumed from the stored state (nominal state + sensitivity
+//! states · δ) at the last snapshot before that record.
 
 use super::rows::Batch;
 use serde::Serialize;

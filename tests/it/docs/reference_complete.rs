@@ -2,9 +2,11 @@
 //! Setup: the study keys are read from what `ocrtol check` prints as the resolved study of each
 //! bundled study (every default written out, `[spans]` included); the commands and long options
 //! from the clap command tree (`ocrtol::cli::Cli::command()`), not from a hand-written list.
-//! Goal: every key appears in docs/reference/study-file.md as `key` (in backticks), every table
-//! as `[table]`; every subcommand appears in a heading of docs/reference/commands.md and every
-//! long option as `--option` (not as the prefix of a longer option).
+//! Goal: every key appears in docs/reference/study-file.md as `key` (in backticks) in the section
+//! of its table (so `contact.stiffness_n_per_m` is not covered by the pantograph's key of that
+//! name), every table as `[table]`; every subcommand has a heading of its own in
+//! docs/reference/commands.md and every long option appears as `--option` (not as the prefix of
+//! a longer option).
 
 use crate::common::run;
 use clap::CommandFactory;
@@ -16,12 +18,13 @@ fn doc(page: &str) -> String {
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{p}: {e}"))
 }
 
-/// Table names and keys of a TOML value, recursively (array-of-tables entries included).
+/// Table names and (table, key) pairs of a TOML value, recursively (array-of-tables entries
+/// included; "" is the top level).
 fn collect(
     v: &toml::Value,
     table: &str,
     tables: &mut BTreeSet<String>,
-    keys: &mut BTreeSet<String>,
+    keys: &mut BTreeSet<(String, String)>,
 ) {
     match v {
         toml::Value::Table(t) => {
@@ -41,7 +44,7 @@ fn collect(
                         a.iter().for_each(|e| collect(e, &path, tables, keys));
                     }
                     _ => {
-                        keys.insert(k.clone());
+                        keys.insert((table.to_string(), k.clone()));
                     }
                 }
             }
@@ -72,14 +75,34 @@ fn every_resolved_study_key_is_in_the_study_file_reference() {
     );
     let missing: Vec<String> = keys
         .iter()
-        .filter(|k| !page.contains(&format!("`{k}`")))
-        .chain(tables.iter().filter(|t| !page.contains(&format!("[{t}]"))))
-        .cloned()
+        .filter(|(t, k)| !section(&page, t).contains(&format!("`{k}`")))
+        .map(|(t, k)| format!("{t}.{k}"))
+        .chain(
+            tables
+                .iter()
+                .filter(|t| !page.contains(&format!("[{t}]")))
+                .cloned(),
+        )
         .collect();
     assert!(
         missing.is_empty(),
-        "docs/reference/study-file.md lacks {missing:?}"
+        "docs/reference/study-file.md lacks {missing:?} (each key in its table's section)"
     );
+}
+
+/// The section of study-file.md that documents `table`: from the heading `## `[first part]``
+/// (`## Top level` for "") to the next `## ` heading, its `###` subsections included.
+fn section<'a>(page: &'a str, table: &str) -> &'a str {
+    let head = match table.split('.').next() {
+        Some("") | None => "## Top level".to_string(),
+        Some(t) => format!("## `[{t}]`"),
+    };
+    let start = page
+        .find(&format!("\n{head}"))
+        .unwrap_or_else(|| panic!("study-file.md has no heading {head:?}"));
+    let rest = &page[start + 1..];
+    let end = rest[1..].find("\n## ").map_or(rest.len(), |e| e + 1);
+    &rest[..end]
 }
 
 /// Whether `page` holds `--name` not followed by a letter, digit or '-' (so `--out` is not
@@ -110,10 +133,9 @@ fn every_command_and_long_option_is_in_the_commands_reference() {
     for sub in root.get_subcommands() {
         commands += 1;
         let name = sub.get_name();
-        let in_heading = headings.iter().any(|h| {
-            h.split(|c: char| !(c.is_alphanumeric() || c == '-'))
-                .any(|w| w == name)
-        });
+        let in_heading = headings
+            .iter()
+            .any(|h| h.trim_start_matches('#').trim().trim_matches('`') == name);
         if !in_heading {
             missing.push(format!("command {name} (in a heading)"));
         }

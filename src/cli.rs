@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
+
+use crate::{surrogate, tolerance};
 
 /// Tolerance design of rigid overhead conductor rails.
 #[derive(Debug, Parser)]
@@ -16,146 +18,153 @@ pub struct Cli {
     pub quiet: bool,
 }
 
-/// Monte Carlo method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// Affine surrogate; direct simulation only for samples predicted to lose contact.
-    Surrogate,
-    /// Direct nonlinear simulation of every sample (for validation).
-    Direct,
+/// The options every batch command (tolerance, montecarlo, spans) shares.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Output folder (default: reports/<study name>/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the answer as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Replace the finished result of a different study in the output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Do not write the figures and report.html at the end.
+    #[arg(long)]
+    pub no_report: bool,
 }
 
-/// How `tolerance` finds σ*.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum TolMethod {
-    /// Exact per-sample thresholds of the affine map (default).
-    Exact,
-    /// Root search over σ, one Monte Carlo per trial σ (verification).
-    Search,
+/// `ocrtol simulate`.
+#[derive(Debug, Clone, Args)]
+pub struct SimulateArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Support height offsets [mm], one per line, one line per support (end supports 0).
+    #[arg(long)]
+    pub offsets_mm: Option<PathBuf>,
+    /// Write the time series (CSV) and figures (SVG) to this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print exactly one JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Replace the folder's study.resolved.toml even when it records a different study
+    /// that another command's result in the folder belongs to.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `ocrtol tolerance`.
+#[derive(Debug, Clone, Args)]
+pub struct ToleranceArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Samples (default: the study's `errors.samples`).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Exact thresholds (default) or root search.
+    #[arg(long, value_enum, default_value_t = tolerance::Method::Exact)]
+    pub method: tolerance::Method,
+    /// Output, threads, report.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// `ocrtol montecarlo`.
+#[derive(Debug, Clone, Args)]
+pub struct MontecarloArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Samples per σ (default: the study's `errors.samples`).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Comma-separated σ values [mm] (default: the study's `errors.sigma_mm`).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
+    pub sigma_mm: Option<Vec<f64>>,
+    /// Surrogate (default) or direct simulation of every sample.
+    #[arg(long, value_enum, default_value_t = surrogate::Method::Surrogate)]
+    pub method: surrogate::Method,
+    /// Also write inputs.csv: the offset of every support [mm] of every sample.
+    #[arg(long)]
+    pub inputs: bool,
+    /// Continue an interrupted run of the same resolved study from its finished σ cases
+    /// (with --force: start afresh when it cannot).
+    #[arg(long)]
+    pub resume: bool,
+    /// Also estimate P(contact loss) (and of the max / min force limits) per σ by
+    /// importance sampling on the affine map (normal errors only).
+    #[arg(long)]
+    pub rare_events: bool,
+    /// Importance-sampling draws per σ and limit (with --rare-events).
+    #[arg(long, default_value_t = 10_000, requires = "rare_events")]
+    pub is_samples: usize,
+    /// Output, threads, report.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// `ocrtol asbuilt`.
+#[derive(Debug, Clone, Args)]
+pub struct AsbuiltArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Surveyed offsets from nominal [mm]: one line per support (as `simulate` reads), or a
+    /// CSV with a `support,offset_mm` or `x_m,offset_mm` header.
+    #[arg(long)]
+    pub offsets_mm: PathBuf,
+    /// Plan the corrections that make the section pass (clarabel SOCP).
+    #[arg(long)]
+    pub plan: bool,
+    /// Margin kept from every limit [N] (default: 5 % of each limit; contact: 5 % of the
+    /// nominal mean force; at least 1 mN).
+    #[arg(long, allow_hyphen_values = true, value_parser = number)]
+    pub margin: Option<f64>,
+    /// Largest correction of one support [mm].
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = number)]
+    pub max_adjust_mm: f64,
+    /// Correct at most this many supports.
+    #[arg(long, allow_hyphen_values = true)]
+    pub max_supports: Option<usize>,
+    /// Write verdict.json, plan.csv and the force curves (SVG) to this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print exactly one JSON object on stdout instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Replace the finished result of a different study or survey in the output folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `ocrtol spans`.
+#[derive(Debug, Clone, Args)]
+pub struct SpansArgs {
+    /// Study file (TOML) with a `[spans]` table.
+    pub study: PathBuf,
+    /// Samples per layout (default: the study's `errors.samples`).
+    #[arg(long)]
+    pub samples: Option<usize>,
+    /// Output, threads, report.
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Simulate one section (nominal, or with the support offsets of a file).
-    Simulate {
-        /// Study file (TOML).
-        study: PathBuf,
-        /// Support height offsets [mm], one per line, one line per support (end supports 0).
-        #[arg(long)]
-        offsets_mm: Option<PathBuf>,
-        /// Write the time series (CSV) and figures (SVG) to this folder.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print exactly one JSON object on stdout instead of the table.
-        #[arg(long)]
-        json: bool,
-        /// Replace the folder's study.resolved.toml even when it records a different study
-        /// that another command's result in the folder belongs to.
-        #[arg(long)]
-        force: bool,
-    },
+    Simulate(SimulateArgs),
     /// The largest admissible σ of the support height errors and the ± tolerance to specify.
-    Tolerance {
-        /// Study file (TOML).
-        study: PathBuf,
-        /// Samples (default: the study's `errors.samples`).
-        #[arg(long)]
-        samples: Option<usize>,
-        /// Exact thresholds (default) or root search.
-        #[arg(long, value_enum, default_value_t = TolMethod::Exact)]
-        method: TolMethod,
-        /// Output folder (default: reports/<study name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print the answer as one JSON object on stdout.
-        #[arg(long)]
-        json: bool,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Replace the finished result of a different study in the output folder.
-        #[arg(long)]
-        force: bool,
-        /// Do not write the figures and report.html at the end.
-        #[arg(long)]
-        no_report: bool,
-    },
+    Tolerance(ToleranceArgs),
     /// Monte Carlo of support height errors for every σ of the study.
-    Montecarlo {
-        /// Study file (TOML).
-        study: PathBuf,
-        /// Samples per σ (default: the study's `errors.samples`).
-        #[arg(long)]
-        samples: Option<usize>,
-        /// Comma-separated σ values [mm] (default: the study's `errors.sigma_mm`).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
-        sigma_mm: Option<Vec<f64>>,
-        /// Surrogate (default) or direct simulation of every sample.
-        #[arg(long, value_enum, default_value_t = Method::Surrogate)]
-        method: Method,
-        /// Output folder (default: reports/<study name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Also write inputs.csv: the offset of every support [mm] of every sample.
-        #[arg(long)]
-        inputs: bool,
-        /// Print the summary as one JSON object on stdout.
-        #[arg(long)]
-        json: bool,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Replace the finished result of a different study in the output folder.
-        #[arg(long)]
-        force: bool,
-        /// Continue an interrupted run of the same resolved study from its finished σ cases
-        /// (with --force: start afresh when it cannot).
-        #[arg(long)]
-        resume: bool,
-        /// Also estimate P(contact loss) (and of the max / min force limits) per σ by
-        /// importance sampling on the affine map (normal errors only).
-        #[arg(long)]
-        rare_events: bool,
-        /// Importance-sampling draws per σ and limit (with --rare-events).
-        #[arg(long, default_value_t = 10_000, requires = "rare_events")]
-        is_samples: usize,
-        /// Do not write the figures and report.html at the end.
-        #[arg(long)]
-        no_report: bool,
-    },
+    Montecarlo(MontecarloArgs),
     /// As-built check of a surveyed section against the study's `[limits]` and, with --plan,
     /// the fewest support corrections that make it pass (checked by direct simulation).
-    Asbuilt {
-        /// Study file (TOML).
-        study: PathBuf,
-        /// Surveyed offsets from nominal [mm]: one line per support (as `simulate` reads), or a
-        /// CSV with a `support,offset_mm` or `x_m,offset_mm` header.
-        #[arg(long)]
-        offsets_mm: PathBuf,
-        /// Plan the corrections that make the section pass (clarabel SOCP).
-        #[arg(long)]
-        plan: bool,
-        /// Margin kept from every limit [N] (default: 5 % of each limit; contact: 5 % of the
-        /// nominal mean force; at least 1 mN).
-        #[arg(long, allow_hyphen_values = true, value_parser = number)]
-        margin: Option<f64>,
-        /// Largest correction of one support [mm].
-        #[arg(long, default_value_t = 30.0, allow_hyphen_values = true, value_parser = number)]
-        max_adjust_mm: f64,
-        /// Correct at most this many supports.
-        #[arg(long, allow_hyphen_values = true)]
-        max_supports: Option<usize>,
-        /// Write verdict.json, plan.csv and the force curves (SVG) to this folder.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print exactly one JSON object on stdout instead of the tables.
-        #[arg(long)]
-        json: bool,
-        /// Replace the finished result of a different study or survey in the output folder.
-        #[arg(long)]
-        force: bool,
-    },
+    Asbuilt(AsbuiltArgs),
     /// Figures (SVG) and a self-contained report.html from the result files in a folder.
     Report {
         /// Results folder written by montecarlo, tolerance and/or spans.
@@ -178,28 +187,22 @@ pub enum Command {
     },
     /// What-if span layouts and speeds: σ* of every layout of the study's `[spans]` table and
     /// the argmin-refined optimum.
-    Spans {
-        /// Study file (TOML) with a `[spans]` table.
-        study: PathBuf,
-        /// Samples per layout (default: the study's `errors.samples`).
-        #[arg(long)]
-        samples: Option<usize>,
-        /// Output folder (default: reports/<study name>/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print the answer as one JSON object on stdout.
-        #[arg(long)]
-        json: bool,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Replace the finished result of a different study in the output folder.
-        #[arg(long)]
-        force: bool,
-        /// Do not write the figures and report.html at the end.
-        #[arg(long)]
-        no_report: bool,
-    },
+    Spans(SpansArgs),
+}
+
+impl Command {
+    /// The study file the command reads (errors about its keys name it).
+    pub fn study(&self) -> Option<&std::path::Path> {
+        match self {
+            Command::Simulate(a) => Some(&a.study),
+            Command::Tolerance(a) => Some(&a.study),
+            Command::Montecarlo(a) => Some(&a.study),
+            Command::Spans(a) => Some(&a.study),
+            Command::Asbuilt(a) => Some(&a.study),
+            Command::Check { study } => Some(study),
+            Command::Report { .. } | Command::Completions { .. } => None,
+        }
+    }
 }
 
 /// A number with spaces around it allowed (`--sigma-mm "1, 3.5"`).

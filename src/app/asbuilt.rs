@@ -675,3 +675,41 @@ fn plan_text(s: &mut String, p: &PlanReport, limits: &BTreeMap<&'static str, Jud
         );
     }
 }
+
+/// `ocrtol asbuilt`: judges (and plans), prints the verdict (tables or JSON); exit code 3 when
+/// no plan exists, 1 when the direct simulation does not confirm it.
+pub fn command(a: &crate::cli::AsbuiltArgs, quiet: bool) -> Result<(), AppError> {
+    let s = super::load_study(&a.study)?;
+    let opts = AsbuiltOptions {
+        survey: a.offsets_mm.clone(),
+        plan: a.plan,
+        settings: crate::plan::PlanSettings {
+            margin_n: a.margin,
+            max_adjust_mm: a.max_adjust_mm,
+            max_supports: a.max_supports,
+        },
+        out: a.out.clone(),
+        force: a.force,
+    };
+    let r = asbuilt(&s, &opts)?;
+    if a.json {
+        super::print_json(&r.report);
+    } else if !quiet {
+        print!("{}", asbuilt_text(&r.report));
+        if let Some(d) = &r.out {
+            println!("wrote {}", d.display());
+        }
+    }
+    match &r.report.plan {
+        Some(p) if !p.feasible => Err(AppError::NoAnswer(format!(
+            "no plan: {}",
+            p.why.as_deref().unwrap_or("infeasible")
+        ))),
+        Some(p) if !p.valid => Err(AppError::Failed(
+            "the plan is not confirmed by the direct simulation of the corrected section (see \
+             the table above)"
+                .into(),
+        )),
+        _ => Ok(()),
+    }
+}

@@ -233,3 +233,13 @@ fn human(s: f64) -> String {
         format!("{:.0} min", s / 60.0)
     }
 }
+
+/// `ocrtol check`: validates the study and prints what it resolves to.
+pub fn command(study: &Path, quiet: bool) -> Result<(), AppError> {
+    let s = super::load_study(study)?;
+    let r = check(&s)?;
+    if !quiet {
+        print!("{}", check_text(study, &r));
+    }
+    Ok(())
+}

@@ -2,10 +2,11 @@
 //! files, runs the pure layers, writes results.
 
 pub mod asbuilt;
+mod bars;
 pub mod check;
-pub mod finite;
 pub mod montecarlo;
 pub mod report;
+mod run;
 pub mod run_dir;
 mod section_files;
 pub mod spans;
@@ -18,11 +19,15 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+pub(crate) use self::bars::progress_bar;
 use crate::report::figures;
 use crate::report::files::{ensure_writable_dir, write_atomic};
+pub(crate) use crate::report::text::count;
+pub(crate) use crate::results::{INDICATOR_UNITS, Units, finite, units};
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, SimError, Simulator};
 use crate::study::{Study, StudyError};
+use crate::tolerance::ToleranceError;
 
 /// Errors at the edge of the tool. `BadInput` maps to exit code 2.
 #[derive(Debug, thiserror::Error)]
@@ -66,6 +71,18 @@ impl AppError {
 impl From<StudyError> for AppError {
     fn from(e: StudyError) -> Self {
         AppError::Study(e.to_string())
+    }
+}
+
+impl From<ToleranceError> for AppError {
+    fn from(e: ToleranceError) -> Self {
+        AppError::NoAnswer(e.to_string())
+    }
+}
+
+impl From<finite::NonFinite> for AppError {
+    fn from(e: finite::NonFinite) -> Self {
+        AppError::Failed(e.to_string())
     }
 }
 
@@ -227,12 +244,8 @@ pub fn simulate(
     };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let bar = progress_bar(sim.steps as u64, "steps", progress);
-    bar.set_message("simulate");
-    let steps = sim.steps as f64;
-    let mut report = |f: f64| bar.set_position((f * steps).round() as u64);
-    let trace = sim.simulate_offsets_observed(&offsets, progress.then_some(&mut report));
-    bar.finish_and_clear();
+    let bars = bars::Bars::new(progress);
+    let trace = sim.simulate_offsets_observed(&offsets, Some(&bars));
     let run_s = t1.elapsed().as_secs_f64();
     let filtered = filtfilt(&sim.filter, &trace.force);
     let ind = sim.indicators_filtered(&trace.force, &filtered);
@@ -418,32 +431,6 @@ pub(crate) fn with_samples(study: &Study, samples: Option<usize>) -> Result<Stud
     Ok(s)
 }
 
-/// A progress bar on stderr counting `unit` (hidden when `show` is false).
-pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(total);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{msg:>14}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ~{{eta}} left"
-        ))
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    b
-}
-
-/// `n` and the noun, singular for 1: `count(1, "sample")` is "1 sample", else "n samples".
-pub(crate) fn count(n: impl Into<u64>, noun: &str) -> String {
-    let n = n.into();
-    if n == 1 {
-        format!("1 {noun}")
-    } else {
-        format!("{n} {noun}s")
-    }
-}
-
 /// Version of this tool, as result files record it.
 pub(crate) const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -465,33 +452,6 @@ pub fn command_line() -> String {
         .collect::<Vec<_>>()
         .join(" ")
 }
-
-/// The `units` map of a JSON result file: field name → unit ("-" for a pure number). A field
-/// name has the same unit wherever it appears in its file.
-pub type Units = std::collections::BTreeMap<&'static str, &'static str>;
-
-/// A [`Units`] map from pairs.
-pub(crate) fn units(pairs: &[(&'static str, &'static str)]) -> Units {
-    pairs.iter().copied().collect()
-}
-
-/// Units of the fields of [`Indicators`].
-pub(crate) const INDICATOR_UNITS: &[(&str, &str)] = &[
-    ("max", "N"),
-    ("min", "N"),
-    ("mean", "N"),
-    ("std", "N"),
-    ("filtered_max", "N"),
-    ("filtered_min", "N"),
-    ("filtered_mean", "N"),
-    ("filtered_std", "N"),
-    ("stat_max", "N"),
-    ("stat_min", "N"),
-    ("contact_loss", "-"),
-    ("loss_time_fraction", "-"),
-    ("loss_any", "-"),
-    ("first_loss_x_m", "m"),
-];
 
 /// The values `[derived]` of study.resolved.toml holds: what the tool derived from the study.
 #[derive(Debug, Clone, Serialize)]
@@ -720,4 +680,55 @@ pub fn indicator_table(r: &SimulateReport) -> String {
         r.run_s
     ));
     s
+}
+
+/// `ocrtol simulate`: runs one section, prints its indicators (table or JSON).
+pub fn simulate_command(a: &crate::cli::SimulateArgs, quiet: bool) -> Result<(), AppError> {
+    let s = load_study(&a.study)?;
+    let offsets = a.offsets_mm.as_deref().map(read_offsets_mm).transpose()?;
+    let r = simulate(&s, offsets, a.out.as_deref(), a.force, !a.json && !quiet)?;
+    if a.json {
+        print_json(&r);
+    } else if !quiet {
+        print!("{}", indicator_table(&r));
+        if let Some(d) = &a.out {
+            println!("wrote {}", d.display());
+        }
+    }
+    Ok(())
+}
+
+/// Prints `value` as one JSON object on stdout.
+fn print_json<T: Serialize>(value: &T) {
+    println!(
+        "{}",
+        serde_json::to_string(value).expect("result serialises")
+    );
+}
+
+/// Sets the worker threads of the run (`--threads`).
+fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(AppError::BadInput(
+                "--threads = 0: must be at least 1".into(),
+            ));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| AppError::Failed(e.to_string()))?;
+    }
+    Ok(())
+}
+
+/// The report at the end of a command that writes results, unless `--no-report`.
+fn report_unless(a: &crate::cli::RunArgs, quiet: bool, dir: &Path) -> Result<(), AppError> {
+    if !a.no_report {
+        let rep = report::report(dir)?;
+        if !(a.json || quiet) {
+            println!("report: {}", rep.page.display());
+        }
+    }
+    Ok(())
 }

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::section_files::{write_examples, write_section_files};
 use super::{AppError, progress_bar, remove_stale, write_resolved_study};
+use crate::progress::Observe;
 use crate::report::files::write_atomic;
 use crate::sim::{Indicators, Simulator};
 use crate::study::{ErrorSettings, Study};
@@ -595,12 +596,11 @@ fn run(
     }
     let done = prog.cases.len();
     let todo = &study.errors.sigma_mm[done..];
-    let bar = progress_bar((n * todo.len()) as u64, "samples", o.progress);
+    let bars = super::bars::Bars::new(o.progress);
     for &sigma in todo {
-        bar.set_message(format!("σ = {sigma} mm"));
-        let case = run_case(&sur, &study.errors, sigma, n, o.method, &|k| {
-            bar.inc(k as u64)
-        });
+        bars.start(&format!("σ = {sigma} mm"), n);
+        let case = run_case(&sur, &study.errors, sigma, n, o.method, &bars);
+        bars.finish();
         check_case(&case)?;
         summary.cases.push(summarize(&case, nominal.std));
         let flush =
@@ -635,7 +635,6 @@ fn run(
         let text = serde_json::to_string_pretty(&prog).expect("progress serialises");
         write_atomic(&p, text.as_bytes()).map_err(super::io_fail(&p))?;
     }
-    bar.finish_and_clear();
     drop(samples_w);
     drop(exact_w);
     if let Some(n_is) = o.rare_events {
@@ -812,4 +811,29 @@ fn rare_table(cases: &[CaseSummary]) -> String {
         }
     }
     t
+}
+
+/// `ocrtol montecarlo`: runs, prints the summary (table or JSON), writes the report.
+pub fn command(a: &crate::cli::MontecarloArgs, quiet: bool) -> Result<(), AppError> {
+    super::set_threads(a.run.threads)?;
+    let s = super::load_study(&a.study)?;
+    let opts = McOptions {
+        force: a.run.force,
+        resume: a.resume,
+        rare_events: a.rare_events.then_some(a.is_samples),
+        samples: a.samples,
+        sigma_mm: a.sigma_mm.clone(),
+        method: a.method,
+        out: a.run.out.clone(),
+        progress: !a.run.json && !quiet,
+        inputs: a.inputs,
+    };
+    let (summary, dir) = montecarlo(&s, &opts)?;
+    if a.run.json {
+        super::print_json(&summary);
+    } else if !quiet {
+        print!("{}", summary_table(&summary));
+        println!("wrote {}", dir.display());
+    }
+    super::report_unless(&a.run, quiet, &dir)
 }

@@ -767,3 +767,28 @@ fn rare_figure(j: &Json) -> Result<Option<Figure>, AppError> {
             .into(),
     }))
 }
+
+/// `ocrtol report`: writes the report of `dir`, says where, and opens it when asked.
+pub fn command(dir: &Path, open: bool, quiet: bool) -> Result<(), AppError> {
+    let rep = report(dir)?;
+    if !quiet {
+        println!(
+            "wrote {} and {} figures in {}",
+            rep.page.display(),
+            rep.figures.len(),
+            dir.display()
+        );
+    }
+    if open {
+        let status = std::process::Command::new("xdg-open")
+            .arg(&rep.page)
+            .status();
+        if !status.is_ok_and(|s| s.success()) {
+            eprintln!(
+                "could not open a browser (xdg-open); open {} by hand",
+                rep.page.display()
+            );
+        }
+    }
+    Ok(())
+}

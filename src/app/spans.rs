@@ -7,11 +7,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{AppError, io_fail, progress_bar};
+use super::{AppError, io_fail};
 use crate::layout::{self, Candidate, Objective, OptMethod, Row, Source, SpanStudy};
 use crate::report::files::write_atomic;
 use crate::study::Study;
-use crate::tolerance::Progress;
 
 /// Options of the command line that override the study.
 #[derive(Debug, Clone)]
@@ -324,56 +323,6 @@ pub fn candidates_csv(c: &[Candidate]) -> String {
     s
 }
 
-/// The command line's progress bars as a [`Progress`] observer.
-struct Bar {
-    show: bool,
-    bar: std::sync::Mutex<indicatif::ProgressBar>,
-}
-
-impl Progress for Bar {
-    fn start(&self, phase: &str, total: usize) {
-        let unit = if phase == "layouts" {
-            "layouts"
-        } else {
-            "evaluations (at most)"
-        };
-        let b = progress_bar(total as u64, unit, self.show);
-        b.set_message(phase.to_string());
-        *self.bar.lock().expect("progress bar") = b;
-    }
-    fn inc(&self, k: usize) {
-        self.bar.lock().expect("progress bar").inc(k as u64);
-    }
-    fn finish(&self) {
-        self.bar.lock().expect("progress bar").finish_and_clear();
-    }
-}
-
-/// Times the two phases of the run.
-struct Timed<'a> {
-    inner: &'a dyn Progress,
-    times: std::sync::Mutex<Vec<(String, Instant, f64)>>,
-}
-
-impl Progress for Timed<'_> {
-    fn start(&self, phase: &str, total: usize) {
-        self.times
-            .lock()
-            .expect("times")
-            .push((phase.into(), Instant::now(), 0.0));
-        self.inner.start(phase, total);
-    }
-    fn inc(&self, k: usize) {
-        self.inner.inc(k);
-    }
-    fn finish(&self) {
-        if let Some(t) = self.times.lock().expect("times").last_mut() {
-            t.2 = t.1.elapsed().as_secs_f64();
-        }
-        self.inner.finish();
-    }
-}
-
 /// Runs the span study; writes study.resolved.toml, layouts.csv, candidates.csv and spans.json
 /// (last: a folder holds a finished run exactly when it holds spans.json).
 pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), AppError> {
@@ -394,17 +343,9 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     let rd = super::run_dir::take(&dir, "spans", SPANS, &identity, o.force, false)?;
     super::write_resolved_study(&rd.work, &study, None)?;
 
-    let bar = Bar {
-        show: o.progress,
-        bar: std::sync::Mutex::new(indicatif::ProgressBar::hidden()),
-    };
-    let timed = Timed {
-        inner: &bar,
-        times: std::sync::Mutex::new(Vec::new()),
-    };
-    let r = layout::run(&study, &timed)?;
-    let times = timed.times.into_inner().expect("times");
-    let phase = |n: &str| times.iter().filter(|t| t.0 == n).fold(0.0, |a, t| a + t.2);
+    let bars = super::bars::Bars::new(o.progress);
+    let r = layout::run(&study, &bars)?;
+    let phase = |n: &str| bars.seconds(n);
     let spans = study.spans.clone().unwrap_or_default();
     let report = SpansReport {
         format_version: 1,
@@ -622,4 +563,24 @@ impl LayoutReport {
             k => self.parameters.get(k).copied().unwrap_or(f64::NAN),
         }
     }
+}
+
+/// `ocrtol spans`: runs, prints the answer (table or JSON), writes the report.
+pub fn command(a: &crate::cli::SpansArgs, quiet: bool) -> Result<(), AppError> {
+    super::set_threads(a.run.threads)?;
+    let s = super::load_study(&a.study)?;
+    let opts = SpansOptions {
+        force: a.run.force,
+        samples: a.samples,
+        out: a.run.out.clone(),
+        progress: !a.run.json && !quiet,
+    };
+    let (r, dir) = spans(&s, &opts)?;
+    if a.run.json {
+        super::print_json(&r);
+    } else if !quiet {
+        print!("{}", spans_table(&r));
+        println!("wrote {}", dir.display());
+    }
+    super::report_unless(&a.run, quiet, &dir)
 }

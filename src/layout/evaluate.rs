@@ -1,16 +1,18 @@
-//! One layout end to end: the model, the nominal indicators, the affine surrogate and the exact
-//! σ* with its active limit (the machinery of `ocrtol tolerance`, without its confirmation Monte
-//! Carlo and fits, which do not change σ*).
+//! One layout end to end: the model, the nominal indicators, the affine surrogate and σ* with
+//! its active limit from the tolerance engine ([`design`], as `ocrtol tolerance` runs it,
+//! importance sampling for a tight `p_loss_max` included; without the confirmation Monte Carlo
+//! and the fits, which do not change σ*).
 
 use std::time::Instant;
 
 use serde::Serialize;
 
 use super::settings::Objective;
+use crate::progress::Silent;
 use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
 use crate::surrogate::AffineSurrogate;
-use crate::tolerance::{Criteria, Resolve, Silent, exact_sigma_star};
+use crate::tolerance::{Context, Criteria, DesignSettings, design};
 
 /// Judged nominal window indicators [N] (raw or filtered, as `[limits]` judges them).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -70,21 +72,20 @@ pub fn evaluate_with(study: &Study, parts: &SharedParts) -> Result<Outcome, SimE
     let ind = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
     let (mean, std, max, min) = criteria.judged(&ind);
     let sur = AffineSurrogate::build(&sim);
-    let r = exact_sigma_star(
-        &sur,
-        &criteria,
-        &study.errors,
-        &ind,
-        Resolve::Binding,
-        &Silent,
-    );
+    let ctx = Context {
+        surrogate: &sur,
+        nominal: &ind,
+        errors: &study.errors,
+        limits: &study.limits,
+    };
+    let r = design(&ctx, &DesignSettings::layout(), &Silent);
     let (sigma_star_mm, tolerance_mm, active_limit, no_answer, direct_samples) = match r {
-        Ok((star, thr)) => (
-            Some(star.sigma_star * 1e3),
-            Some(criteria.k_tolerance * star.sigma_star * 1e3),
-            Some(star.criteria[star.active].criterion.key().to_string()),
+        Ok(d) => (
+            Some(d.sigma_star * 1e3),
+            Some(d.tolerance * 1e3),
+            Some(d.active_limit),
             None,
-            thr.direct_samples,
+            d.direct_samples,
         ),
         Err(e) => (None, None, None, Some(e.to_string()), 0),
     };

@@ -18,9 +18,9 @@ pub use rule::{Case, Layout, cases, layout_study};
 pub use settings::{Objective, OptMethod, OptimiseSettings, RangeSpec, SpansSettings, Values};
 
 use crate::model::invalid;
+use crate::progress::Observe;
 use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
-use crate::tolerance::Progress;
 
 /// One evaluated layout.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -177,7 +177,7 @@ fn spans_of(base: &Study) -> Result<SpansSettings, SimError> {
 
 /// Runs a span study: every layout (in parallel, identical results for any thread count), then
 /// the refinement. `progress` sees the phases `layouts` and `refinement`.
-pub fn run(base: &Study, progress: &dyn Progress) -> Result<SpanStudy, SimError> {
+pub fn run(base: &Study, progress: &dyn Observe) -> Result<SpanStudy, SimError> {
     let spans = spans_of(base)?;
     let list = cases(base, &spans)?;
     let mut studies = Vec::with_capacity(list.len());
@@ -295,7 +295,7 @@ fn refine(
     range: (f64, f64),
     layouts: &[Row],
     parts: &SharedParts,
-    progress: &dyn Progress,
+    progress: &dyn Observe,
 ) -> Result<(Optimum, Vec<Candidate>), SimError> {
     let p = o.parameter.as_str();
     let cost = |r: &Row| r.outcome.cost(o.objective);

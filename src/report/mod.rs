@@ -7,3 +7,4 @@ pub mod html;
 pub mod inputs;
 pub mod rare_figure;
 pub(crate) mod style;
+pub mod text;

@@ -14,6 +14,7 @@ use super::pantograph::PanLanes;
 use super::settings::{InitialVelocity, StartProcedure};
 use super::system::{Backend, Simulator};
 use crate::model::ContactShape;
+use crate::progress::Observe;
 
 /// How often a run reports its progress: at most this many calls per run (every
 /// ⌈steps / `PROGRESS_CALLS`⌉ steps, and at the last step).
@@ -114,15 +115,15 @@ impl Simulator {
         self.run_lanes_observed(inp, None)
     }
 
-    /// [`run_lanes`](Self::run_lanes) reporting its progress to `progress`: called at most
-    /// [`PROGRESS_CALLS`] times with the fraction of the run's time steps done, increasing,
-    /// the last call with exactly 1. Without it (None) the time loop does one test of an
-    /// empty option per step and nothing else; with it, nothing is allocated per step. The
-    /// results are the same bit for bit either way.
+    /// [`run_lanes`](Self::run_lanes) reporting its progress to `progress`: one phase
+    /// "time steps" of the run's steps, at most [`PROGRESS_CALLS`] `inc` calls whose counts
+    /// add up to the steps (a run of no step reports one empty phase). Without it (None) the
+    /// time loop does one test of an empty option per step and nothing else; with it, nothing
+    /// is allocated per step. The results are the same bit for bit either way.
     pub fn run_lanes_observed(
         &self,
         inp: &LaneInputs,
-        progress: Option<&mut dyn FnMut(f64)>,
+        progress: Option<&dyn Observe>,
     ) -> (Trace, Vec<Snapshot>) {
         let r = inp.uplift.len();
         match &self.backend {
@@ -135,7 +136,7 @@ impl Simulator {
         &self,
         mut rail: R,
         inp: &LaneInputs,
-        mut progress: Option<&mut dyn FnMut(f64)>,
+        progress: Option<&dyn Observe>,
     ) -> (Trace, Vec<Snapshot>) {
         let r = rail.lanes();
         let kp = self.kp;
@@ -270,6 +271,10 @@ impl Simulator {
         }
         let total = last.saturating_sub(first);
         let stride = total.div_ceil(PROGRESS_CALLS).max(1);
+        if let Some(p) = progress {
+            p.start("time steps", total);
+        }
+        let mut reported = 0;
         for n in first..last {
             let cs = &self.shapes[n + 1];
             let u1 = self.uplift_at(self.time(n + 1));
@@ -293,17 +298,16 @@ impl Simulator {
             if inp.snapshot_every > 0 && (n + 1).is_multiple_of(inp.snapshot_every) {
                 snaps.push(take(n + 1, &rail, &pan, &f_prev, &u_prev));
             }
-            if let Some(p) = progress.as_mut() {
+            if let Some(p) = progress {
                 let done = n + 1 - first;
                 if done.is_multiple_of(stride) || n + 1 == last {
-                    p(done as f64 / total as f64);
+                    p.inc(done - reported);
+                    reported = done;
                 }
             }
         }
-        if total == 0
-            && let Some(p) = progress.as_mut()
-        {
-            p(1.0);
+        if let Some(p) = progress {
+            p.finish();
         }
         (trace, snaps)
     }
@@ -314,13 +318,12 @@ impl Simulator {
         self.simulate_offsets_observed(offsets, None)
     }
 
-    /// [`simulate_offsets`](Self::simulate_offsets) reporting the fraction of its time steps
-    /// done to `progress` (see [`run_lanes_observed`](Self::run_lanes_observed)); the same
+    /// [`simulate_offsets`](Self::simulate_offsets) reporting its time steps to `progress` (see [`run_lanes_observed`](Self::run_lanes_observed)); the same
     /// trace bit for bit.
     pub fn simulate_offsets_observed(
         &self,
         offsets: &[f64],
-        progress: Option<&mut dyn FnMut(f64)>,
+        progress: Option<&dyn Observe>,
     ) -> Trace {
         let profile = self.static_rail(offsets);
         self.run_lanes_observed(

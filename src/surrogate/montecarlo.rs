@@ -7,17 +7,18 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::affine::{AffineSurrogate, SampleMethod, SampleResult};
+use crate::progress::Observe;
 use crate::stats::sampling::{draw_std, sample_draws};
 use crate::stats::summary::{Distribution as Dist, clopper_pearson, describe};
 use crate::study::ErrorSettings;
 
 /// How samples are evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
-    /// Surrogate, direct simulation only where contact is lost.
+    /// Affine surrogate; direct simulation only for samples predicted to lose contact.
     Surrogate,
-    /// Direct simulation of every sample.
+    /// Direct nonlinear simulation of every sample (for validation).
     Direct,
 }
 
@@ -56,7 +57,7 @@ pub fn run_case(
     sigma_mm: f64,
     n: usize,
     method: Method,
-    progress: &(dyn Fn(usize) + Sync),
+    progress: &dyn Observe,
 ) -> CaseResult {
     let t0 = std::time::Instant::now();
     let nk = sur.free_supports();
@@ -76,7 +77,7 @@ pub fn run_case(
                     })
                     .collect(),
             };
-            progress(chunk.len());
+            progress.inc(chunk.len());
             r
         })
         .collect();

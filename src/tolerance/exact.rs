@@ -5,22 +5,13 @@ use super::ToleranceError;
 use super::limits::Criteria;
 use super::search::{SigmaStar, sigma_star};
 use super::thresholds::{Thresholds, compute_thresholds, resolve_direct};
+use crate::progress::Observe;
 use crate::sim::Indicators;
 use crate::study::ErrorSettings;
 use crate::surrogate::AffineSurrogate;
 
 /// The largest σ a study accepts [m] (`errors.sigma_mm` ≤ 1000 mm).
 const MAX_SIGMA: f64 = 1.0;
-
-/// Observer of a long computation in phases (the command line shows it as progress bars).
-pub trait Progress: Sync {
-    /// A phase of `total` items begins.
-    fn start(&self, phase: &str, total: usize);
-    /// `k` more items are done.
-    fn inc(&self, k: usize);
-    /// The phase is over.
-    fn finish(&self);
-}
 
 /// How far the exact method resolves thresholds that need direct simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,15 +23,6 @@ pub enum Resolve {
     /// overall optimistic bound, which the true σ* never exceeds (`ocrtol spans`). The other
     /// limits' σ* are then only known to be at least the overall σ*.
     Binding,
-}
-
-/// A progress observer that ignores everything.
-pub struct Silent;
-
-impl Progress for Silent {
-    fn start(&self, _: &str, _: usize) {}
-    fn inc(&self, _: usize) {}
-    fn finish(&self) {}
 }
 
 /// Thresholds with every not-yet-affine threshold taken as never failing (the most optimistic).
@@ -75,11 +57,11 @@ pub fn exact_sigma_star(
     errors: &ErrorSettings,
     nominal: &Indicators,
     resolve: Resolve,
-    progress: &dyn Progress,
+    progress: &dyn Observe,
 ) -> Result<(SigmaStar, Thresholds), ToleranceError> {
     let n = errors.samples;
     progress.start("thresholds", n);
-    let mut thr = compute_thresholds(sur, criteria, errors, n, &|k| progress.inc(k));
+    let mut thr = compute_thresholds(sur, criteria, errors, n, progress);
     progress.finish();
     let opt: Vec<Vec<f64>> = (0..criteria.list.len())
         .map(|c| optimistic(&thr, c))
@@ -113,12 +95,12 @@ pub fn exact_sigma_star(
         .filter(|s| s.needs_direct() && s.affine_until < cap)
         .count();
     progress.start("direct", todo);
-    resolve_direct(&mut thr, sur, criteria, errors, cap, &|k| progress.inc(k));
+    resolve_direct(&mut thr, sur, criteria, errors, cap, progress);
     progress.finish();
     let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
     let star = sigma_star(&per, criteria, nominal)?;
     if !star.sigma_star.is_finite() {
-        return Err(ToleranceError::NoAdmissible {
+        return Err(ToleranceError::Unbounded {
             limit: "limits".into(),
             why: format!(
                 "no limit binds up to σ = {:.3} mm, the range the samples resolve: every σ there \

@@ -10,12 +10,12 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
 };
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::stats::normal::{inv_phi, phi};
 
 /// A solved fit.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fit {
     /// The model, in words.
     pub model: String,
@@ -96,7 +96,7 @@ fn constrained_lsq(
 }
 
 /// A probit fit of an exceedance curve.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProbitFit {
     /// The fit.
     pub fit: Fit,
@@ -202,7 +202,7 @@ pub fn fit_probit(
 }
 
 /// A quadratic fit of a window-std quantile through the nominal std.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QuantileFit {
     /// The fit; coefficients (s₀ [N], c₁ [N/m], c₂ [N/m²]).
     pub fit: Fit,

@@ -65,7 +65,7 @@ pub fn search_sigma_star<E: Fn(f64) -> Vec<u64>>(
     };
     let f0 = margin(&counted(0.0), n, criteria);
     if f0 > 0.0 {
-        return Err(ToleranceError::NoAdmissible {
+        return Err(ToleranceError::NominalFails {
             limit: "limits".into(),
             why: "σ = 0 is not admissible (the nominal section or the sample count fails a limit)"
                 .into(),
@@ -77,7 +77,7 @@ pub fn search_sigma_star<E: Fn(f64) -> Vec<u64>>(
         hi *= 1.25;
         steps += 1;
         if steps > 60 {
-            return Err(ToleranceError::NoAdmissible {
+            return Err(ToleranceError::Unbounded {
                 limit: "limits".into(),
                 why: format!("every σ up to {:.3} m is admissible: no upper bound", hi),
             });
@@ -92,10 +92,7 @@ pub fn search_sigma_star<E: Fn(f64) -> Vec<u64>>(
     let res = Executor::new(problem, solver)
         .configure(|s| s.max_iters(200))
         .run()
-        .map_err(|e| ToleranceError::NoAdmissible {
-            limit: "limits".into(),
-            why: format!("root search failed: {e}"),
-        })?;
+        .map_err(|e| ToleranceError::SearchFailed(e.to_string()))?;
     // the last iterate, not the "best" one: |f| is no distance to the step of a step function
     let b = *res.state().get_param().unwrap_or(&hi);
     // close the bracket: a failing σ* and an admissible σ* − tol (a few steps at most)

@@ -82,7 +82,7 @@ pub fn sigma_star(
     // a limit the nominal section fails is the clearest message: check all of them first
     for (t, &(c, _)) in thresholds.iter().zip(&criteria.list) {
         if t.iter().any(|&v| v <= 0.0) {
-            return Err(ToleranceError::NoAdmissible {
+            return Err(ToleranceError::NominalFails {
                 limit: c.key().into(),
                 why: nominal_failure(c, criteria, nominal),
             });
@@ -101,17 +101,13 @@ pub fn sigma_star(
             continue;
         }
         let Some(k) = largest_admissible_count(n, p, criteria.confidence) else {
-            let u0 = upper_bound_one_sided(0, n, criteria.confidence);
-            let need = (-(1.0 - criteria.confidence).ln() / p).ceil();
-            return Err(ToleranceError::NoAdmissible {
+            return Err(ToleranceError::Uncertifiable {
                 limit: c.key().into(),
-                why: format!(
-                    "an admissible probability of {p} cannot be certified with {n} sample{} at \
-                     {} % confidence: even no failure gives an upper bound of {u0:.2e}; use at \
-                     least {need} samples",
-                    if n == 1 { "" } else { "s" },
-                    criteria.confidence * 100.0
-                ),
+                p,
+                samples: n,
+                confidence: criteria.confidence,
+                need: (-(1.0 - criteria.confidence).ln() / p).ceil() as u64,
+                exact_would_answer: false,
             });
         };
         let sc = if (k as usize) < s.len() {
@@ -120,7 +116,7 @@ pub fn sigma_star(
             f64::INFINITY
         };
         if sc <= 0.0 {
-            return Err(ToleranceError::NoAdmissible {
+            return Err(ToleranceError::NominalFails {
                 limit: c.key().into(),
                 why: nominal_failure(c, criteria, nominal),
             });

@@ -17,6 +17,7 @@ use serde::Serialize;
 
 use super::direct_threshold::{offsets_at, probe_sigmas, resolve_sample};
 use super::limits::{Criteria, Criterion};
+use crate::progress::Observe;
 use crate::study::ErrorSettings;
 use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, SampleMethod, Touches};
 
@@ -167,13 +168,13 @@ const PROBE_LANES: usize = 8;
 /// Standardised draws z of sample `i` of the study's error model.
 pub use crate::stats::sampling::sample_draws as draws;
 
-/// Affine thresholds of samples 0..n, in parallel over batches; `progress(done)` after each batch.
+/// Affine thresholds of samples 0..n, in parallel over batches; `progress.inc` after each batch.
 pub fn compute_thresholds(
     sur: &AffineSurrogate,
     criteria: &Criteria,
     errors: &ErrorSettings,
     n: usize,
-    progress: &(dyn Fn(usize) + Sync),
+    progress: &dyn Observe,
 ) -> Thresholds {
     let nk = sur.free_supports();
     let moments = sur.window_moments(criteria.filtered);
@@ -202,7 +203,7 @@ pub fn compute_thresholds(
                     }
                 })
                 .collect();
-            progress(chunk.len());
+            progress.inc(chunk.len());
             out
         })
         .collect();
@@ -224,14 +225,14 @@ impl SampleThresholds {
 
 /// Resolves by direct simulation, over (affine_until, cap], every threshold that lies beyond
 /// its sample's first outside touch, for samples whose touch lies below `cap` [m]. Thresholds
-/// that do not fail up to `cap` become ∞. `progress(done)` after each resolved sample.
+/// that do not fail up to `cap` become ∞. `progress.inc` after each resolved sample.
 pub fn resolve_direct(
     thr: &mut Thresholds,
     sur: &AffineSurrogate,
     criteria: &Criteria,
     errors: &ErrorSettings,
     cap: f64,
-    progress: &(dyn Fn(usize) + Sync),
+    progress: &dyn Observe,
 ) {
     let nk = sur.free_supports();
     let todo: Vec<usize> = thr
@@ -275,7 +276,7 @@ pub fn resolve_direct(
                         Some([p[0].indicators, p[1].indicators]),
                         &mut sigma,
                     );
-                    progress(1);
+                    progress.inc(1);
                     (i, sigma, probe_runs + runs)
                 })
                 .collect::<Vec<_>>()

@@ -144,3 +144,24 @@ pub fn assert_units_cover(v: &serde_json::Value, file: &str) {
         );
     }
 }
+
+/// The tolerance engine on `study` as `ocrtol tolerance` runs it (exact method, every limit,
+/// confirmation and fits), without files: its model, nominal section and surrogate built here.
+pub fn design_of(study: &ocrtol::study::Study) -> ocrtol::tolerance::Design {
+    use ocrtol::tolerance::{Context, DesignSettings, Method, design};
+    let sim = ocrtol::sim::Simulator::new(&study.model()).unwrap();
+    let nominal = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
+    let sur = ocrtol::surrogate::AffineSurrogate::build(&sim);
+    let ctx = Context {
+        surrogate: &sur,
+        nominal: &nominal,
+        errors: &study.errors,
+        limits: &study.limits,
+    };
+    design(
+        &ctx,
+        &DesignSettings::tolerance(Method::Exact),
+        &ocrtol::progress::Silent,
+    )
+    .unwrap()
+}

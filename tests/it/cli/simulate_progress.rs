@@ -2,10 +2,12 @@
 //! Setup: the pure simulation's progress callback (`Simulator::simulate_offsets_observed`,
 //! `run_lanes_observed`) on the paper case (19 551 steps) with support offsets, on a resumed
 //! lane run and on a run of one step; the `simulate` command with stderr not a terminal.
-//! Goal: the callback sees increasing fractions in (0, 1], between half of `PROGRESS_CALLS` and all of it, the
+//! Goal: the observer (`progress::Recorder`) sees one phase of the run's steps whose counts
+//! give increasing fractions in (0, 1], between half of `PROGRESS_CALLS` and all of it, the
 //! last exactly 1; the trace is bit-identical with and without it; without a terminal the
 //! command prints no bar (stderr empty).
 
+use ocrtol::progress::{Event, Recorder};
 use ocrtol::sim::run::{ContactLaw, LaneInputs, PROGRESS_CALLS};
 use ocrtol::sim::{ModelSettings, Simulator, Snapshot, Trace};
 
@@ -33,6 +35,25 @@ fn assert_same_run(a: &(Trace, Vec<Snapshot>), b: &(Trace, Vec<Snapshot>), what:
             x.step
         );
     }
+}
+
+/// The fractions of its steps a run reported to `rec`: one phase "time steps" of `steps`, the
+/// cumulative counts of its `inc` calls over the total, and a `finish` last.
+fn fractions(rec: &Recorder, steps: usize) -> Vec<f64> {
+    let ev = rec.events();
+    assert_eq!(ev.first(), Some(&Event::Start("time steps".into(), steps)));
+    assert_eq!(ev.last(), Some(&Event::Finish));
+    let mut done = 0;
+    ev[1..ev.len() - 1]
+        .iter()
+        .map(|e| match e {
+            Event::Inc(k) => {
+                done += k;
+                done as f64 / steps as f64
+            }
+            e => panic!("unexpected {e:?} inside the phase"),
+        })
+        .collect()
 }
 
 /// Checks the fractions a run reported: increasing, in (0, 1], ending at exactly 1, and
@@ -69,9 +90,9 @@ fn progress_reports_fractions_and_leaves_the_run_unchanged() {
         })
         .collect();
     let plain = sim.simulate_offsets(&offsets);
-    let mut seen = Vec::new();
-    let mut record = |f: f64| seen.push(f);
-    let observed = sim.simulate_offsets_observed(&offsets, Some(&mut record));
+    let rec = Recorder::default();
+    let observed = sim.simulate_offsets_observed(&offsets, Some(&rec));
+    let seen = fractions(&rec, sim.steps);
     assert_eq!(plain.force.len(), sim.steps + 1);
     let steps = sim.steps;
     assert_same_run(&(plain, vec![]), &(observed, vec![]), "paper case");
@@ -111,9 +132,9 @@ fn progress_of_resumed_and_one_step_runs() {
         ..full
     };
     let plain = sim.run_lanes(&resumed);
-    let mut seen = Vec::new();
-    let mut record = |f: f64| seen.push(f);
-    let observed = sim.run_lanes_observed(&resumed, Some(&mut record));
+    let rec = Recorder::default();
+    let observed = sim.run_lanes_observed(&resumed, Some(&rec));
+    let seen = fractions(&rec, 2000);
     assert_eq!(
         plain.1.len(),
         5,
@@ -122,11 +143,10 @@ fn progress_of_resumed_and_one_step_runs() {
     assert_same_run(&plain, &observed, "resumed run");
     assert_fractions(&seen, PROGRESS_CALLS / 2, PROGRESS_CALLS, "resumed run");
     let one = LaneInputs { last: 1, ..full };
-    let mut seen = Vec::new();
-    let mut record = |f: f64| seen.push(f);
-    let observed = sim.run_lanes_observed(&one, Some(&mut record));
+    let rec = Recorder::default();
+    let observed = sim.run_lanes_observed(&one, Some(&rec));
     assert_same_run(&sim.run_lanes(&one), &observed, "one step");
-    assert_eq!(seen, vec![1.0]);
+    assert_eq!(fractions(&rec, 1), vec![1.0]);
 }
 
 // What: `ocrtol simulate` with its output piped (stderr not a terminal, as in CI). Setup: the

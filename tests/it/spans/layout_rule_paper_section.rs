@@ -4,12 +4,11 @@
 //! 6.5 m (even), against the same sections written out by hand with `section.spans_m`.
 //! Goal: the generated 8 m layout is the paper section (same resolved study; same supports,
 //! heights, flanges, mesh, window, start and run-in in the built model) and its σ* equals what
-//! `ocrtol tolerance` computes on the paper study with the same seed and samples, bit for bit
+//! the tolerance engine computes (as `ocrtol tolerance` runs it) on the paper study with the same seed and samples, bit for bit
 //! (1 000 samples instead of the study's 10 000 to keep the test short: the code path is the
 //! same, only the sample count differs); a generated layout builds the same model as its
 //! hand-written `spans_m` twin, with the counts and window the rule states.
 
-use ocrtol::app::tolerance::{TolMethod, TolOptions, tolerance};
 use ocrtol::layout::{Case, SpansSettings, Values, evaluate, layout_study};
 use ocrtol::sim::Simulator;
 use ocrtol::study::Study;
@@ -64,35 +63,28 @@ fn generated_8m_layout_is_the_paper_section_with_its_sigma_star() {
     assert_eq!(a.rail.section.support_height[0], 0.02);
     assert_eq!(a.rail.section.support_height[49], 0.02);
 
-    // σ*: `ocrtol tolerance`'s own function on the paper study vs the span study's evaluation
+    // σ*: the tolerance engine as `ocrtol tolerance` runs it on the paper study vs the span
+    // study's evaluation
     let n = 1000;
-    let d = crate::common::tmpdir("spans-paper");
-    let (tol, _) = tolerance(
-        &base,
-        &TolOptions {
-            samples: Some(n),
-            method: TolMethod::Exact,
-            out: Some(d.clone()),
-            progress: false,
-            force: false,
-        },
-    )
-    .unwrap();
+    let mut b = base.clone();
+    b.errors.samples = n;
+    let tol = crate::common::design_of(&b);
     let mut s = gen_study.clone();
     s.errors.samples = n;
     let o = evaluate(&s).unwrap();
     eprintln!(
         "8 m, {n} samples: σ* = {:?} mm (tolerance: {} mm), active {:?}",
-        o.sigma_star_mm, tol.sigma_star_mm, o.active_limit
+        o.sigma_star_mm,
+        tol.sigma_star * 1e3,
+        o.active_limit
     );
-    assert_eq!(o.sigma_star_mm, Some(tol.sigma_star_mm));
-    assert_eq!(o.tolerance_mm, Some(tol.tolerance_mm));
+    assert_eq!(o.sigma_star_mm, Some(tol.sigma_star * 1e3));
+    assert_eq!(o.tolerance_mm, Some(tol.tolerance * 1e3));
     assert_eq!(o.active_limit.as_deref(), Some(tol.active_limit.as_str()));
     assert_eq!(o.nominal.std, tol.nominal.std);
     // spans resolves directly only up to the overall optimistic bound (the tolerance command up
     // to each limit's own): never more samples, the same σ*
     assert!(o.direct_samples <= tol.direct_samples);
-    std::fs::remove_dir_all(&d).unwrap();
 }
 
 #[test]

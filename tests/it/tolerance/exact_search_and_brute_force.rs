@@ -17,13 +17,14 @@
 //! (e) resolving only up to the overall optimistic bound (`Resolve::Binding`, `ocrtol spans`)
 //! gives the same σ* within the direct search's 1 µm and the same active limit.
 
+use ocrtol::progress::Silent;
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::summary::upper_bound_one_sided;
 use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::{AffineSurrogate, Method, run_case};
 use ocrtol::tolerance::root_search::search_sigma_star;
 use ocrtol::tolerance::thresholds::draws;
-use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_star};
+use ocrtol::tolerance::{Criteria, Resolve, ThresholdMethod, exact_sigma_star};
 
 #[test]
 fn exact_sigma_star_equals_search_and_brute_force() {
@@ -88,7 +89,7 @@ fn check(samples: usize, seed: u64, min_direct: usize) {
     assert_eq!(bind.active, star.active);
     assert!(tb.direct_samples <= thr.direct_samples);
     let counts = |sigma: f64| -> Vec<u64> {
-        let case = run_case(&sur, &errors, sigma * 1e3, n, Method::Surrogate, &|_| {});
+        let case = run_case(&sur, &errors, sigma * 1e3, n, Method::Surrogate, &Silent);
         criteria.failing(case.samples.iter().map(|r| &r.indicators))
     };
     let search = search_sigma_star(&counts, n as u64, &criteria, 5e-3, 1e-6).unwrap();

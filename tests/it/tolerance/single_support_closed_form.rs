@@ -19,11 +19,12 @@
 //! error of the estimate itself).
 
 use crate::common::one_free_support;
+use ocrtol::progress::Silent;
 use ocrtol::sim::Simulator;
 use ocrtol::stats::normal::phi;
 use ocrtol::study::{ErrorSettings, JudgedIndicators, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
-use ocrtol::tolerance::{Criteria, Resolve, Silent, ThresholdMethod, exact_sigma_star};
+use ocrtol::tolerance::{Criteria, Resolve, ThresholdMethod, exact_sigma_star};
 
 #[test]
 fn single_support_loss_probability_closed_form() {

@@ -15,15 +15,31 @@ pub fn first_non_finite<T: Serialize + ?Sized>(value: &T) -> Option<(String, f64
     c.found
 }
 
-/// Err(message) naming `what` (e.g. the file) and the first non-finite number of `value`.
-pub fn check<T: Serialize + ?Sized>(what: &str, value: &T) -> Result<(), super::AppError> {
+/// A result holding a number that is not finite.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{what}: {} is {value}, not a finite number (the simulation diverged or a statistic is \
+     undefined); nothing was written",
+    if path.is_empty() { "the value" } else { path }
+)]
+pub struct NonFinite {
+    /// What was checked (e.g. the file).
+    pub what: String,
+    /// Path of the number in the value (`cases[2].std.sd`), empty for the value itself.
+    pub path: String,
+    /// The number.
+    pub value: f64,
+}
+
+/// Err naming `what` (e.g. the file) and the first non-finite number of `value`.
+pub fn check<T: Serialize + ?Sized>(what: &str, value: &T) -> Result<(), NonFinite> {
     match first_non_finite(value) {
         None => Ok(()),
-        Some((path, v)) => Err(super::AppError::Failed(format!(
-            "{what}: {} is {v}, not a finite number (the simulation diverged or a statistic is \
-             undefined); nothing was written",
-            if path.is_empty() { "the value" } else { &path }
-        ))),
+        Some((path, value)) => Err(NonFinite {
+            what: what.into(),
+            path,
+            value,
+        }),
     }
 }
 
@@ -302,7 +318,7 @@ mod tests {
             assert!(!v.is_finite());
         }
         let e = check("summary.json", &outer(f64::NAN, 1)).unwrap_err();
-        assert_eq!(e.exit_code(), 1);
+        assert_eq!(e.path, "cases[1].sd");
         assert!(
             e.to_string().contains("summary.json: cases[1].sd is NaN"),
             "{e}"

@@ -1,0 +1,157 @@
+//! The run context every modelling command builds once: the validated study with the command
+//! line's overrides, the simulator, the nominal indicators, the study's fingerprints and the
+//! taken output folder (locked, with its temporary folder and the resolved study written into
+//! it); the affine surrogate borrows the simulator, so it is built from the run
+//! ([`Run::surrogate`]) once per command.
+
+use std::path::PathBuf;
+
+use super::run_dir::{self, Identity, RunDir};
+use super::{AppError, command_line, default_out, model_hash, study_hash, write_resolved_study};
+use crate::progress::Observe;
+use crate::results::{ResultHeader, Units};
+use crate::sim::{Indicators, Simulator};
+use crate::study::Study;
+use crate::surrogate::AffineSurrogate;
+use crate::tolerance::Context;
+
+/// What a command asks of its run folder.
+pub(crate) struct RunSpec {
+    /// The command (`tolerance`, `montecarlo`, …): names its temporary folder.
+    pub command: &'static str,
+    /// Its finished result (the file written last).
+    pub result: &'static str,
+    /// The run in words for the memory check ("this tolerance run").
+    pub what: &'static str,
+    /// Memory per sample [B] (all copies held at once counted in).
+    pub bytes_per_sample: u64,
+    /// `--samples`, when given.
+    pub samples: Option<usize>,
+    /// `--out`, when given (else the study's default folder).
+    pub out: Option<PathBuf>,
+    /// `--force`.
+    pub force: bool,
+    /// Keep the temporary folder's content (`--resume`).
+    pub resume: bool,
+    /// What else must match for a rerun to replace a finished result (e.g. the method).
+    pub identity: Identity,
+}
+
+/// The study with `--samples` applied and the memory it needs checked.
+pub(crate) fn prepare(study: &Study, spec: &RunSpec) -> Result<Study, AppError> {
+    let study = super::with_samples(study, spec.samples)?;
+    run_dir::check_memory(
+        spec.what,
+        run_dir::samples_key(spec.samples),
+        study.errors.samples,
+        spec.bytes_per_sample,
+    )?;
+    Ok(study)
+}
+
+/// Takes the output folder of `spec` for `study` (of simulator `sim`, where one model) and
+/// writes the resolved study into its temporary folder. Returns the folder and the study hash.
+pub(crate) fn take_folder(
+    study: &Study,
+    sim: Option<&Simulator>,
+    spec: &RunSpec,
+) -> Result<(RunDir, String), AppError> {
+    let dir = spec.out.clone().unwrap_or_else(|| default_out(study));
+    let hash = study_hash(study, sim);
+    let mut identity: Identity = vec![("study_hash", hash.clone().into())];
+    identity.extend(spec.identity.iter().cloned());
+    let rd = run_dir::take(
+        &dir,
+        spec.command,
+        spec.result,
+        &identity,
+        spec.force,
+        spec.resume,
+    )?;
+    if !spec.resume {
+        write_resolved_study(&rd.work, study, sim)?;
+    }
+    Ok((rd, hash))
+}
+
+/// One section's run: everything a modelling command needs, built once.
+pub(crate) struct Run {
+    /// The validated study with the overrides applied.
+    pub study: Study,
+    /// Its simulator.
+    pub sim: Simulator,
+    /// Window indicators of the nominal section.
+    pub nominal: Indicators,
+    /// Fingerprint of the resolved study.
+    pub study_hash: String,
+    /// Fingerprint of its physics.
+    pub model_hash: String,
+    /// The taken output folder.
+    pub folder: RunDir,
+}
+
+impl Run {
+    /// Builds the run of `study` for `spec`, reporting the phase "model".
+    pub(crate) fn new(study: &Study, spec: &RunSpec, obs: &dyn Observe) -> Result<Run, AppError> {
+        let study = prepare(study, spec)?;
+        obs.start("model", 0);
+        let sim = Simulator::new(&study.model())?;
+        let (folder, study_hash) = take_folder(&study, Some(&sim), spec)?;
+        let nominal = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
+        obs.finish();
+        Ok(Run {
+            model_hash: model_hash(&study, &sim),
+            study,
+            sim,
+            nominal,
+            study_hash,
+            folder,
+        })
+    }
+
+    /// The exact affine map of the run's section, reporting the phase "surrogate".
+    pub(crate) fn surrogate(&self, obs: &dyn Observe) -> AffineSurrogate<'_> {
+        obs.start("surrogate", 0);
+        let s = AffineSurrogate::build(&self.sim);
+        obs.finish();
+        s
+    }
+
+    /// What the tolerance engine works on, with the run's surrogate `sur`.
+    pub(crate) fn context<'a>(&'a self, sur: &'a AffineSurrogate<'a>) -> Context<'a> {
+        Context {
+            surrogate: sur,
+            nominal: &self.nominal,
+            errors: &self.study.errors,
+            limits: &self.study.limits,
+        }
+    }
+
+    /// The header of this run's result file, with `units`.
+    pub(crate) fn header(&self, units: Units) -> ResultHeader {
+        header(&self.study, &self.study_hash, Some(&self.model_hash), units)
+    }
+
+    /// The output folder (where the results end up).
+    pub(crate) fn dir(&self) -> PathBuf {
+        self.folder.dir.clone()
+    }
+}
+
+/// A result header of `study`.
+pub(crate) fn header(
+    study: &Study,
+    study_hash: &str,
+    model_hash: Option<&str>,
+    units: Units,
+) -> ResultHeader {
+    ResultHeader {
+        format_version: 1,
+        model_hash: model_hash.map(str::to_string),
+        study_hash: study_hash.into(),
+        study: study.name.clone(),
+        tool_version: super::TOOL_VERSION.into(),
+        command_line: command_line(),
+        units,
+    }
+}

@@ -1,0 +1,169 @@
+//! The answer of `ocrtol tolerance` as the terminal shows it.
+
+use std::fmt::Write as _;
+
+use super::count;
+use crate::results::tolerance::ToleranceFile;
+use crate::tolerance::search_method::SEARCH_TOL;
+
+/// A probability for the table: four decimals, or three significant digits below 1e-3 (an
+/// importance-sampling estimate near p_loss_max = 1e-4 printed as 0.0001 would hide it).
+fn prob(p: f64) -> String {
+    if p > 0.0 && p < 1e-3 {
+        format!("{p:.3e}")
+    } else {
+        format!("{p:.4}")
+    }
+}
+
+/// Human-readable answer.
+pub fn tolerance_table(f: &ToleranceFile) -> String {
+    let r = &f.design;
+    let mut t = format!(
+        "study {}: {} (seed {}), {} indicators, {:.0} % one-sided confidence\n",
+        f.header.study,
+        count(r.samples as u64, "sample"),
+        r.seed,
+        r.indicators,
+        r.confidence * 100.0
+    );
+    let _ = writeln!(
+        t,
+        "largest admissible σ*  {:.3} mm   (active limit: {})",
+        r.sigma_star * 1e3,
+        r.active_limit
+    );
+    let _ = writeln!(
+        t,
+        "tolerance to specify   ±{:.1} mm  (k = {} × σ*; a support installed with σ* falls outside it with probability {:.2e})",
+        r.tolerance * 1e3,
+        r.k_tolerance,
+        r.p_support_outside_tolerance
+    );
+    if let Some(l) = &r.loss_importance_sampling {
+        let _ = writeln!(t, "{}", l.reason);
+        let _ = writeln!(
+            t,
+            "  contact loss alone: σ* {:.3} mm, P(loss) there {:.3e} ± {:.1e} (upper bound {:.3e}; \
+             {} estimates; {} of {} draws also touch zero before the window); the loss row below: \
+             failing counts of the samples, estimate and upper bound by importance sampling",
+            l.sigma_star * 1e3,
+            l.estimate,
+            l.std_error,
+            l.upper_bound,
+            l.evaluations,
+            l.touch_before_range,
+            l.is_samples
+        );
+    }
+    let _ = writeln!(
+        t,
+        "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+        "criterion (just below σ*)",
+        "limit",
+        "failing",
+        "estimate",
+        "upper bound",
+        "σ* alone",
+        "confirm est."
+    );
+    let _ = writeln!(
+        t,
+        "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+        "", "[-]", "[samples]", "[-]", "[-]", "[mm]", "[-]"
+    );
+    let confirmed = |i: usize| {
+        r.confirmation
+            .as_ref()
+            .and_then(|c| c.criteria.get(i))
+            .map_or("–".into(), |k| prob(k.estimate))
+    };
+    for (i, c) in r.criteria.iter().enumerate() {
+        let _ = writeln!(
+            t,
+            "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
+            c.description,
+            c.limit,
+            c.failing,
+            prob(c.estimate),
+            prob(c.upper_bound),
+            match (c.sigma_star.map(|v| v * 1e3), c.sigma_star_exact) {
+                (Some(v), true) => format!("{v:.3}"),
+                (Some(v), false) => format!("≤{v:.3}"),
+                (None, _) => "–".into(),
+            },
+            confirmed(i)
+        );
+    }
+    if let Some(f) = &r.fits {
+        for c in &f.criteria {
+            match (&c.fit, c.fitted_sigma.map(|v| v * 1e3)) {
+                (Some(pf), s) => {
+                    let _ = writeln!(
+                        t,
+                        "fit of {} (clarabel, {}, {} points, rms {:.3} probit units): fitted probability reaches its limit at σ = {}",
+                        c.name,
+                        pf.fit.status,
+                        pf.fit.points,
+                        pf.fit.rms_residual,
+                        s.map_or("– (beyond the fitted range)".into(), |v| format!(
+                            "{v:.3} mm (point estimate, no confidence margin)"
+                        ))
+                    );
+                }
+                (None, _) => {
+                    let _ = writeln!(
+                        t,
+                        "fit of {}: none ({})",
+                        c.name,
+                        c.no_fit.as_deref().unwrap_or("")
+                    );
+                }
+            }
+        }
+        if let Some(q) = &f.std_p95 {
+            let _ = writeln!(
+                t,
+                "fit of the window-std p95: {:.3} N + {:.1} N/m·σ + {:.0} N/m²·σ² (rms {:.3} N)",
+                q.fit.coefficients[0],
+                q.fit.coefficients[1],
+                q.fit.coefficients[2],
+                q.fit.rms_residual
+            );
+        }
+    }
+    if let Some(c) = &r.confirmation {
+        let _ = writeln!(
+            t,
+            "confirmation: {} new samples at σ* (seed {}), {} simulated directly",
+            c.samples, c.seed, c.direct_samples
+        );
+    }
+    match r.search_evaluations {
+        Some(k) => {
+            let _ = writeln!(
+                t,
+                "root search (argmin Brent, tolerance {:.3} mm): {}; total {:.1} s",
+                SEARCH_TOL * 1e3,
+                count(k as u64, "Monte Carlo run"),
+                f.elapsed_s
+            );
+        }
+        None => {
+            let _ = writeln!(
+                t,
+                "thresholds needing direct simulation: {}, {}; total {:.1} s",
+                count(r.direct_samples as u64, "sample"),
+                count(r.direct_runs as u64, "run"),
+                f.elapsed_s
+            );
+        }
+    }
+    let phases: Vec<String> = f
+        .phases_s
+        .iter()
+        .map(|p| format!("{} {:.1} s", p.phase, p.seconds))
+        .collect();
+    let _ = writeln!(t, "time by phase: {}", phases.join(", "));
+    t
+}

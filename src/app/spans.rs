@@ -8,9 +8,10 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{AppError, io_fail, progress_bar};
-use crate::layout::{self, Candidate, Objective, OptMethod, Row, Source, SpanStudy};
+use crate::layout::{self, Candidate, Row, Source, SpanStudy};
 use crate::report::files::write_atomic;
 use crate::study::Study;
+use crate::study::spans::{Objective, OptMethod};
 use crate::tolerance::Progress;
 
 /// Options of the command line that override the study.

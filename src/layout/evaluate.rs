@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::settings::Objective;
 use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
+use crate::study::spans::Objective;
 use crate::surrogate::AffineSurrogate;
 use crate::tolerance::{Criteria, Resolve, Silent, exact_sigma_star};
 

@@ -5,7 +5,6 @@
 pub mod evaluate;
 pub mod optimise;
 pub mod rule;
-pub mod settings;
 
 use std::collections::HashMap;
 
@@ -15,11 +14,11 @@ use serde::Serialize;
 pub use evaluate::{Nominal, Outcome, evaluate, evaluate_with};
 pub use optimise::{Minimum, bracket, minimise, minimise_from};
 pub use rule::{Case, Layout, cases, layout_study};
-pub use settings::{Objective, OptMethod, OptimiseSettings, RangeSpec, SpansSettings, Values};
 
 use crate::model::invalid;
 use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
+use crate::study::spans::{Objective, OptMethod, OptimiseSettings, SpansSettings};
 use crate::tolerance::Progress;
 
 /// One evaluated layout.

@@ -9,7 +9,7 @@ use argmin::solver::brent::BrentOpt;
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
 use serde::Serialize;
 
-use super::settings::OptMethod;
+use crate::study::spans::OptMethod;
 
 /// The bracket [lo, hi] around the best of `points` (x, cost), minimising the cost among the
 /// points with x inside `range`: its neighbours in x (the best point itself at an end of the

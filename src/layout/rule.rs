@@ -10,9 +10,9 @@
 
 use serde::Serialize;
 
-use super::settings::SpansSettings;
 use crate::model::{ModelError, Section, invalid};
 use crate::study::Study;
+use crate::study::spans::{SpansSettings, Values};
 
 /// Keys a span study may not set through `parameters` or `cases`: the layout rule owns them.
 pub const RULE_KEYS: &[&str] = &[
@@ -142,7 +142,7 @@ pub fn cases(base: &Study, spans: &SpansSettings) -> Result<Vec<Case>, ModelErro
             params.push((k.clone(), v.expand(&key)?));
         }
         let combos: usize = params.iter().map(|(_, v)| v.len()).product();
-        let listed = matches!(spans.span_m, Some(crate::layout::settings::Values::List(_)));
+        let listed = matches!(spans.span_m, Some(Values::List(_)));
         for (i, &l) in ls.iter().enumerate() {
             for &v in &vs {
                 for k in 0..combos {
@@ -418,7 +418,7 @@ pub fn layout_study(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::layout::settings::{RangeSpec, Values};
+    use crate::study::spans::{RangeSpec, Values};
 
     #[test]
     fn grid_then_cases() {

@@ -3,18 +3,19 @@
 
 pub mod budget;
 pub mod errors;
+pub mod spans;
 
 use serde::{Deserialize, Serialize};
 
 pub use budget::{MAX_ELEMENTS, MAX_STEPS};
 pub use errors::{Distribution, ErrorSettings, JudgedIndicators, LimitSettings};
 
-use crate::layout::SpansSettings;
 use crate::model::{
     ContactSettings, DampingSettings, FlangeSettings, ModelError, PantographSettings, RailSettings,
     SectionSettings,
 };
 use crate::sim::{ModelSettings, RunSettings, WindowSettings};
+use spans::SpansSettings;
 
 /// The study-file format this version reads.
 pub const STUDY_FORMAT: u32 = 1;

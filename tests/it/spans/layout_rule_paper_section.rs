@@ -10,9 +10,10 @@
 //! hand-written `spans_m` twin, with the counts and window the rule states.
 
 use ocrtol::app::tolerance::{TolMethod, TolOptions, tolerance};
-use ocrtol::layout::{Case, SpansSettings, Values, evaluate, layout_study};
+use ocrtol::layout::{Case, evaluate, layout_study};
 use ocrtol::sim::Simulator;
 use ocrtol::study::Study;
+use ocrtol::study::spans::{SpansSettings, Values};
 
 fn paper() -> Study {
     let text = std::fs::read_to_string("studies/support-height-errors.toml").unwrap();

@@ -10,7 +10,8 @@
 //! that accuracy), every evaluation lies inside the bracket, the evaluation budget is kept, and
 //! the bracket never leaves the range.
 
-use ocrtol::layout::{OptMethod, bracket, minimise};
+use ocrtol::layout::{bracket, minimise};
+use ocrtol::study::spans::OptMethod;
 
 fn f(x: f64) -> f64 {
     let d = x - 7.3;

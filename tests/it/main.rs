@@ -9,6 +9,7 @@ mod asbuilt;
 mod cli;
 mod docs;
 mod files;
+mod layers;
 mod physics;
 mod rare;
 mod regression;

@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::settings::Objective;
 use crate::progress::Silent;
 use crate::sim::{SharedParts, SimError, Simulator};
 use crate::study::Study;
+use crate::study::spans::Objective;
 use crate::surrogate::AffineSurrogate;
 use crate::tolerance::{Context, Criteria, DesignSettings, design};
 

@@ -9,9 +9,10 @@
 //! same, only the sample count differs); a generated layout builds the same model as its
 //! hand-written `spans_m` twin, with the counts and window the rule states.
 
-use ocrtol::layout::{Case, SpansSettings, Values, evaluate, layout_study};
+use ocrtol::layout::{Case, evaluate, layout_study};
 use ocrtol::sim::Simulator;
 use ocrtol::study::Study;
+use ocrtol::study::spans::{SpansSettings, Values};
 
 fn paper() -> Study {
     let text = std::fs::read_to_string("studies/support-height-errors.toml").unwrap();

@@ -15,7 +15,7 @@ use crate::surrogate::AffineSurrogate;
 use crate::tolerance::{Context, Criteria, DesignSettings, design};
 
 /// Judged nominal window indicators [N] (raw or filtered, as `[limits]` judges them).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Nominal {
     /// Window max [N].
     pub max: f64,

@@ -4,6 +4,7 @@
 //! too. No files are touched: these are values and their text.
 
 pub mod finite;
+pub mod spans;
 pub mod tolerance;
 
 use std::collections::BTreeMap;

@@ -3,6 +3,7 @@
 
 pub mod budget;
 pub mod errors;
+pub mod offsets;
 
 use serde::{Deserialize, Serialize};
 

@@ -41,7 +41,8 @@ pub enum Command {
     Simulate {
         /// Study file (TOML).
         study: PathBuf,
-        /// Support height offsets [mm], one per line, one line per support (end supports 0).
+        /// Support height offsets [mm]: one line per support (end supports 0), or a CSV with a
+        /// `support,offset_mm` or `x_m,offset_mm` header, as `asbuilt` reads.
         #[arg(long)]
         offsets_mm: Option<PathBuf>,
         /// Write the time series (CSV) and figures (SVG) to this folder.
@@ -129,8 +130,8 @@ pub enum Command {
     Asbuilt {
         /// Study file (TOML).
         study: PathBuf,
-        /// Surveyed offsets from nominal [mm]: one line per support (as `simulate` reads), or a
-        /// CSV with a `support,offset_mm` or `x_m,offset_mm` header.
+        /// Surveyed offsets from nominal [mm]: one line per support, or a CSV with a
+        /// `support,offset_mm` or `x_m,offset_mm` header, as `simulate --offsets-mm` reads.
         #[arg(long)]
         offsets_mm: PathBuf,
         /// Plan the corrections that make the section pass (clarabel SOCP).

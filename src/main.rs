@@ -60,7 +60,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             let s = app::load_study(&study)?;
             let offsets = offsets_mm
                 .as_deref()
-                .map(app::read_offsets_mm)
+                .map(app::read_offsets_file)
                 .transpose()?;
             let r = app::simulate(&s, offsets, out.as_deref(), force, !json && !quiet)?;
             if json {

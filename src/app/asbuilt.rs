@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::survey::{Survey, read_survey};
+use super::read_offsets_file;
 use super::{AppError, TOOL_VERSION, Units, command_line, io_fail, offset_mm, units};
 use crate::plan::{
     self, Contribution, LimitCheck, Margins, PlanOutcome, PlanSettings, SectionLimits,
@@ -21,6 +21,7 @@ use crate::report::files::write_atomic;
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, Simulator};
 use crate::study::Study;
+use crate::study::offsets::SupportOffsets;
 use crate::surrogate::{AffineSurrogate, SampleMethod};
 
 /// The finished result of `asbuilt --out`: written last.
@@ -220,8 +221,9 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     o.settings
         .validate()
         .map_err(|e| AppError::BadInput(e.to_string()))?;
+    let file = read_offsets_file(&o.survey)?;
     let sim = Simulator::new(&study.model())?;
-    let survey = read_survey(&o.survey, &sim.rail.section.support_x)?;
+    let survey = file.parse(&sim.rail.section.support_x)?;
     let study_hash = super::study_hash(study, Some(&sim));
     let survey_hash = survey_hash(&survey);
     let rd = match &o.out {
@@ -330,7 +332,7 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     })
 }
 
-fn survey_hash(s: &Survey) -> String {
+fn survey_hash(s: &SupportOffsets) -> String {
     let text: String = s.offsets_m.iter().map(|v| format!("{v:e}\n")).collect();
     super::run_dir::fnv_hex(&text)
 }
@@ -339,7 +341,7 @@ fn plan_and_check(
     sim: &Simulator,
     sur: &AffineSurrogate,
     limits: &SectionLimits,
-    survey: &Survey,
+    survey: &SupportOffsets,
     d: &[f64],
     v: &Verdict,
     settings: &PlanSettings,
@@ -434,7 +436,7 @@ fn plan_and_check(
 }
 
 /// The corrected offsets of every support [m] (the survey where the plan has no row).
-fn corrected_offsets(survey: &Survey, plan: &PlanReport) -> Vec<f64> {
+fn corrected_offsets(survey: &SupportOffsets, plan: &PlanReport) -> Vec<f64> {
     let mut c = survey.offsets_m.clone();
     for a in &plan.adjustments {
         c[a.support] = a.corrected_mm * 1e-3;
@@ -446,7 +448,7 @@ fn write_results(
     dir: &Path,
     study: &Study,
     sim: &Simulator,
-    survey: &Survey,
+    survey: &SupportOffsets,
     corrected_force: Option<&[f64]>,
     r: &AsbuiltReport,
 ) -> Result<(), AppError> {

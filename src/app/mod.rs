@@ -5,11 +5,11 @@ pub mod asbuilt;
 pub mod check;
 pub mod finite;
 pub mod montecarlo;
+pub mod offsets_file;
 pub mod report;
 pub mod run_dir;
 mod section_files;
 pub mod spans;
-pub mod survey;
 pub mod tolerance;
 
 use std::fmt::Write as _;
@@ -23,6 +23,8 @@ use crate::report::files::{ensure_writable_dir, write_atomic};
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, SimError, Simulator};
 use crate::study::{Study, StudyError};
+
+pub use offsets_file::{OffsetsFile, read_offsets_file};
 
 /// Errors at the edge of the tool. `BadInput` maps to exit code 2.
 #[derive(Debug, thiserror::Error)]
@@ -92,75 +94,6 @@ pub fn load_study(path: &Path) -> Result<Study, AppError> {
     Ok(study)
 }
 
-/// An offsets file as read: the offsets [m] and where each one stands.
-#[derive(Debug, Clone)]
-pub struct OffsetsFile {
-    /// The file as named on the command line.
-    pub path: String,
-    /// The offsets [m], one per support from support 0.
-    pub values: Vec<f64>,
-    /// The 1-based line of the file of each offset.
-    pub lines: Vec<usize>,
-}
-
-/// Reads support offsets [mm], one number per line (blank lines and `#` comments skipped),
-/// and returns them in metres with their line numbers.
-pub fn read_offsets_mm(path: &Path) -> Result<OffsetsFile, AppError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        AppError::BadInput(format!("cannot read offsets file {}: {e}", path.display()))
-    })?;
-    let (values, lines) = parse_offsets_mm(&text)
-        .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
-    Ok(OffsetsFile {
-        path: path.display().to_string(),
-        values,
-        lines,
-    })
-}
-
-/// Parses offsets [mm] one per line; returns metres and the 1-based line of each. Errors name
-/// the line, the support and the value.
-pub fn parse_offsets_mm(text: &str) -> Result<(Vec<f64>, Vec<usize>), String> {
-    let mut out = Vec::new();
-    let mut lines = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let t = line.split('#').next().unwrap_or("").trim();
-        if t.is_empty() {
-            continue;
-        }
-        let k = out.len();
-        let v: f64 = t.parse().map_err(|_| {
-            format!(
-                "line {} (support {k}): {t:?} is not a number (offset in mm)",
-                i + 1
-            )
-        })?;
-        if !v.is_finite() {
-            return Err(format!(
-                "line {} (support {k}): offset {t:?} must be a finite number of mm",
-                i + 1
-            ));
-        }
-        out.push(v * 1e-3);
-        lines.push(i + 1);
-    }
-    Ok((out, lines))
-}
-
-/// Where an error about the offsets of a file stands: `line L` of the offset of support `i`
-/// (for a count error, the first offset too many or the last one there is).
-fn offsets_where(f: &OffsetsFile, support: Option<usize>, supports: usize) -> String {
-    let n = f.values.len();
-    match support.and_then(|i| f.lines.get(i)) {
-        Some(l) => format!("line {l}"),
-        None if n > supports => format!("line {} (support {supports})", f.lines[supports]),
-        None => match f.lines.last() {
-            Some(l) => format!("last offset on line {l}"),
-            None => "no offsets".into(),
-        },
-    }
-}
-
 /// Result of `ocrtol simulate` (indicators.json, and the `--json` output).
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulateReport {
@@ -202,17 +135,8 @@ pub fn simulate(
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
-    if let Some(f) = &offsets {
-        sim.check_offsets_at(&f.values).map_err(|(i, e)| {
-            AppError::BadInput(format!(
-                "{}: {}: {e}",
-                f.path,
-                offsets_where(f, i, sim.supports())
-            ))
-        })?;
-    }
     let (offsets, source) = match offsets {
-        Some(f) => (f.values, Some(f.path)),
+        Some(f) => (section_offsets(&sim, &f)?, Some(f.path)),
         None => (vec![0.0; sim.supports()], None),
     };
     let _lock = match out {
@@ -275,6 +199,14 @@ pub fn simulate(
         )?;
     }
     Ok(report)
+}
+
+/// The offsets [m] of file `f` for the section of `sim`, checked as the simulator checks them.
+fn section_offsets(sim: &Simulator, f: &OffsetsFile) -> Result<Vec<f64>, AppError> {
+    let offsets = f.parse(&sim.rail.section.support_x)?.offsets_m;
+    sim.check_offsets(&offsets)
+        .map_err(|e| AppError::BadInput(format!("offsets file {}: {e}", f.path)))?;
+    Ok(offsets)
 }
 
 pub(crate) fn io_fail(path: &Path) -> impl Fn(std::io::Error) -> AppError + '_ {

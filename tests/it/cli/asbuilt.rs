@@ -204,7 +204,11 @@ fn bad_input_exits_2_naming_the_line_or_option() {
             "short",
             "0\n".repeat(49),
             &[],
-            &["49 offsets", "need one per support, 50"],
+            &[
+                "last offset on line 49",
+                "49 values",
+                "need one per support, 50",
+            ],
         ),
         (
             "nan",

@@ -5,6 +5,7 @@ mod check;
 mod montecarlo;
 mod quiet_and_messages;
 mod rare_events;
+mod simulate_offsets;
 mod simulate_outputs;
 mod simulate_progress;
 mod spans;

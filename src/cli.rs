@@ -43,7 +43,8 @@ pub struct RunArgs {
 pub struct SimulateArgs {
     /// Study file (TOML).
     pub study: PathBuf,
-    /// Support height offsets [mm], one per line, one line per support (end supports 0).
+    /// Support height offsets [mm]: one line per support (end supports 0), or a CSV with a
+    /// `support,offset_mm` or `x_m,offset_mm` header, as `asbuilt` reads.
     #[arg(long)]
     pub offsets_mm: Option<PathBuf>,
     /// Write the time series (CSV) and figures (SVG) to this folder.

@@ -7,12 +7,12 @@ use std::time::Instant;
 use super::{AppError, io_fail};
 use crate::layout;
 use crate::report::files::write_atomic;
-use crate::study::Study;
 use crate::report::text::spans::spans_table;
 use crate::results::spans::{
     BestReport, CANDIDATES, LAYOUTS, LayoutReport, SPANS, SpansReport, candidates_csv, layouts_csv,
     spans_units,
 };
+use crate::study::Study;
 
 /// Options of the command line that override the study.
 #[derive(Debug, Clone)]

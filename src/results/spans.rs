@@ -297,4 +297,3 @@ pub fn candidates_csv(c: &[Candidate]) -> String {
     }
     s
 }
-

@@ -3,6 +3,7 @@
 
 pub mod budget;
 pub mod errors;
+pub mod offsets;
 pub mod spans;
 
 use serde::{Deserialize, Serialize};

@@ -23,7 +23,7 @@ pub(crate) use self::bars::progress_bar;
 use crate::report::figures;
 use crate::report::files::{ensure_writable_dir, write_atomic};
 pub(crate) use crate::report::text::count;
-pub(crate) use crate::results::{INDICATOR_UNITS, Units, finite, units};
+pub(crate) use crate::results::{INDICATOR_UNITS, Units, finite, offset_mm, units};
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, SimError, Simulator};
 use crate::study::{Study, StudyError};
@@ -336,17 +336,6 @@ fn write_simulation(
 
 /// The copy of the offsets that `simulate --out` writes.
 const OFFSETS: &str = "offsets_mm.txt";
-
-/// An offset [m] in mm as written to result files: 12 decimals (1e-15 m), trailing zeros cut.
-pub(crate) fn offset_mm(v: f64) -> String {
-    let s = format!("{:.12}", v * 1e3);
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" || s.is_empty() {
-        "0".into()
-    } else {
-        s.into()
-    }
-}
 
 /// The study with `--samples` applied (≥ 1), validated.
 pub(crate) fn with_samples(study: &Study, samples: Option<usize>) -> Result<Study, AppError> {

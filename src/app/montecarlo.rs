@@ -1,21 +1,20 @@
 //! `ocrtol montecarlo`: every σ of the study with N samples each, results in a folder.
 
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-use serde::Serialize;
 
 use super::section_files::{write_examples, write_section_files};
 use super::{AppError, progress_bar, remove_stale, write_resolved_study};
 use crate::progress::Observe;
 use crate::report::files::write_atomic;
-use crate::sim::{Indicators, Simulator};
+use crate::report::text::montecarlo::summary_table;
+use crate::results::montecarlo::*;
+use crate::sim::Simulator;
 use crate::study::{ErrorSettings, Study};
-use crate::surrogate::montecarlo::{CaseSummary, sample_offsets, summarize};
+use crate::surrogate::montecarlo::{CaseSummary, summarize};
 use crate::surrogate::rare::StudyEvents;
-use crate::surrogate::{AffineSurrogate, CaseResult, Method, SampleMethod, SampleResult, run_case};
+use crate::surrogate::{AffineSurrogate, CaseResult, Method, run_case};
 
 /// Options of the command line that override the study.
 #[derive(Debug, Clone)]
@@ -39,54 +38,6 @@ pub struct McOptions {
     pub resume: bool,
     /// Importance-sampling draws per σ of the rare-event estimates (None: none).
     pub rare_events: Option<usize>,
-}
-
-/// summary.json (and the `--json` output).
-#[derive(Debug, Clone, Serialize)]
-pub struct McSummary {
-    /// Version of this file's layout.
-    pub format_version: u32,
-    /// Fingerprint of the study's physics (see docs/guide.md, "Reading the report").
-    pub model_hash: String,
-    /// Fingerprint of the whole resolved study (see docs/reference/result-files.md, "Run-folder safety").
-    pub study_hash: String,
-    /// Study name.
-    pub study: String,
-    /// ocrtol version that produced it.
-    pub tool_version: String,
-    /// Command line that produced it.
-    pub command_line: String,
-    /// Field name → unit of every number in this file.
-    pub units: super::Units,
-    /// Distribution of the standardised offsets (`normal`, `truncated-normal`, `uniform`).
-    pub distribution: crate::study::Distribution,
-    /// Truncation bound / uniform half-width in units of σ (unused by `normal`).
-    pub truncation_sigmas: f64,
-    /// Master seed.
-    pub seed: u64,
-    /// Method.
-    pub method: Method,
-    /// Whether every case finished (false in a file written while the run was going).
-    pub complete: bool,
-    /// Indicators of the nominal section (σ = 0).
-    pub nominal: Indicators,
-    /// Surrogate build: lanes and wall time [s].
-    pub surrogate: SurrogateInfo,
-    /// One entry per σ.
-    pub cases: Vec<CaseSummary>,
-    /// Wall time of the whole run [s].
-    pub elapsed_s: f64,
-}
-
-/// Facts about the surrogate.
-#[derive(Debug, Clone, Serialize)]
-pub struct SurrogateInfo {
-    /// Supports with offsets (sensitivity lanes).
-    pub free_supports: usize,
-    /// Wall time of the nominal + sensitivity run [s].
-    pub build_s: f64,
-    /// Rail modes of the modal solver.
-    pub modes: Option<usize>,
 }
 
 fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
@@ -136,207 +87,6 @@ fn option_number(v: f64) -> String {
     }
 }
 
-/// Header of samples.csv: one row per σ and sample, units in the names.
-pub const SAMPLES_HEADER: &str = "sigma_mm,sample,max_n,min_n,mean_n,std_n,filtered_max_n,\
-filtered_min_n,filtered_mean_n,filtered_std_n,stat_max_n,stat_min_n,contact_loss,loss_any,\
-loss_time_fraction,first_loss_x_m,method";
-
-/// Appends the rows of one case to samples.csv.
-fn write_sample_rows(w: &mut impl Write, c: &CaseResult) -> std::io::Result<()> {
-    for (i, r) in c.samples.iter().enumerate() {
-        let d = &r.indicators;
-        writeln!(
-            w,
-            "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{},{:.9},{},{}",
-            c.sigma_mm,
-            i,
-            d.max,
-            d.min,
-            d.mean,
-            d.std,
-            d.filtered_max,
-            d.filtered_min,
-            d.filtered_mean,
-            d.filtered_std,
-            d.stat_max,
-            d.stat_min,
-            d.contact_loss,
-            d.loss_any,
-            d.loss_time_fraction,
-            d.first_loss_x_m
-                .map_or(String::new(), |x| format!("{x:.6}")),
-            r.method.as_str()
-        )?;
-    }
-    Ok(())
-}
-
-/// Appends one case's indicators to the resume file, exactly (shortest round-trip decimals):
-/// one line per sample, `method` then the fields of [`Indicators`] in order.
-fn write_exact_rows(w: &mut impl Write, c: &CaseResult) -> std::io::Result<()> {
-    for r in &c.samples {
-        let d = &r.indicators;
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.method.as_str(),
-            d.max,
-            d.min,
-            d.mean,
-            d.std,
-            d.filtered_max,
-            d.filtered_min,
-            d.filtered_mean,
-            d.filtered_std,
-            d.stat_max,
-            d.stat_min,
-            d.contact_loss,
-            d.loss_time_fraction,
-            d.loss_any,
-            d.first_loss_x_m.map_or(String::new(), |x| x.to_string()),
-        )?;
-    }
-    Ok(())
-}
-
-/// Reads one line of the resume file back.
-fn parse_exact_row(line: &str) -> Option<SampleResult> {
-    let f: Vec<&str> = line.split(',').collect();
-    if f.len() != 15 {
-        return None;
-    }
-    let x = |i: usize| f[i].parse::<f64>().ok();
-    let b = |i: usize| f[i].parse::<bool>().ok();
-    Some(SampleResult {
-        method: match f[0] {
-            "surrogate" => SampleMethod::Surrogate,
-            "direct" => SampleMethod::Direct,
-            _ => return None,
-        },
-        indicators: Indicators {
-            max: x(1)?,
-            min: x(2)?,
-            mean: x(3)?,
-            std: x(4)?,
-            filtered_max: x(5)?,
-            filtered_min: x(6)?,
-            filtered_mean: x(7)?,
-            filtered_std: x(8)?,
-            stat_max: x(9)?,
-            stat_min: x(10)?,
-            contact_loss: b(11)?,
-            loss_time_fraction: x(12)?,
-            loss_any: b(13)?,
-            first_loss_x_m: if f[14].is_empty() { None } else { Some(x(14)?) },
-        },
-    })
-}
-
-/// inputs.csv: per σ and sample, the offset of every support [mm] as applied (supports counted
-/// from 0; the two end supports are 0), in the rows of samples.csv.
-fn write_inputs_csv(
-    w: &mut impl Write,
-    sur: &AffineSurrogate,
-    errors: &ErrorSettings,
-    sigmas: &[f64],
-    n: usize,
-) -> std::io::Result<()> {
-    let supports = sur.full_offsets(&vec![0.0; sur.free_supports()]).len();
-    let width = format!("{}", supports.saturating_sub(1)).len().max(2);
-    let mut s = String::from("sigma_mm,sample");
-    for k in 0..supports {
-        let _ = write!(s, ",d{k:0width$}_mm");
-    }
-    writeln!(w, "{s}")?;
-    for &sigma in sigmas {
-        for i in 0..n {
-            let d = sample_offsets(errors, sur.free_supports(), i, sigma);
-            let mut s = format!("{sigma},{i}");
-            for v in sur.full_offsets(&d) {
-                let _ = write!(s, ",{}", super::offset_mm(v));
-            }
-            writeln!(w, "{s}")?;
-        }
-    }
-    Ok(())
-}
-
-/// File names of the results: final, and while the run is going.
-const SAMPLES: &str = "samples.csv";
-const SUMMARY: &str = "summary.json";
-const SAMPLES_RUNNING: &str = "samples.in-progress.csv";
-const SUMMARY_RUNNING: &str = "summary.in-progress.json";
-const INPUTS: &str = "inputs.csv";
-
-/// Units of summary.json's fields.
-fn summary_units() -> super::Units {
-    let mut u = super::units(super::INDICATOR_UNITS);
-    u.extend(super::units(&[
-        ("format_version", "-"),
-        ("seed", "-"),
-        ("truncation_sigmas", "σ"),
-        ("free_supports", "-"),
-        ("build_s", "s"),
-        ("modes", "-"),
-        ("sigma_mm", "mm"),
-        ("offset_std_mm", "mm"),
-        ("samples", "-"),
-        ("direct_samples", "-"),
-        ("range", "N"),
-        ("sd", "N"),
-        ("p01", "N"),
-        ("p05", "N"),
-        ("p50", "N"),
-        ("p95", "N"),
-        ("p99", "N"),
-        ("p_loss", "-"),
-        ("p_loss_ci", "-"),
-        ("p_loss_any", "-"),
-        ("frac_std_below_nominal", "-"),
-        ("elapsed_s", "s"),
-    ]));
-    u
-}
-
-/// The units of the rare-event fields (`--rare-events` only).
-fn rare_units() -> super::Units {
-    super::units(&[
-        ("p_loss_is", "-"),
-        ("p_loss_bounds", "-"),
-        ("p_max_is", "-"),
-        ("p_max_bounds", "-"),
-        ("p_min_is", "-"),
-        ("p_min_bounds", "-"),
-        ("is_samples", "-"),
-        ("is_touch_before_range", "-"),
-        ("is_s", "s"),
-    ])
-}
-
-/// Where an interrupted run stands: written to the temporary folder after every finished σ
-/// case (after the rows of that case are on disk), read by `--resume`.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-struct Progress {
-    /// The resolved study and method of the run.
-    study_hash: String,
-    method: serde_json::Value,
-    /// One entry per finished case, in the order of the study's σ list.
-    cases: Vec<ProgressCase>,
-}
-
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-struct ProgressCase {
-    sigma_mm: f64,
-    elapsed_s: f64,
-    /// Lengths of samples.in-progress.csv and the exact file once this case was written.
-    samples_bytes: u64,
-    exact_bytes: u64,
-}
-
-/// Temporary files of a running Monte Carlo (in the temporary folder).
-const PROGRESS: &str = "progress.json";
-const EXACT_RUNNING: &str = "indicators.in-progress.csv";
-
 /// Memory a Monte Carlo takes per sample [bytes], measured (docs/performance.md): one σ case is
 /// held at a time (its per-sample indicators, twice while the list grows, and the summary's
 /// copies); rows are streamed to the files.
@@ -358,7 +108,7 @@ fn check_case(case: &CaseResult) -> Result<(), AppError> {
 
 /// The finished cases of an interrupted run in `work` that `--resume` can continue: the
 /// progress file when it belongs to `identity`, else why not.
-fn resumable(work: &Path, identity: &super::run_dir::Identity) -> Result<Progress, String> {
+fn resumable(work: &Path, identity: &super::run_dir::Identity) -> Result<McProgress, String> {
     let p = work.join(PROGRESS);
     let bytes = std::fs::read(&p).map_err(|_| {
         format!(
@@ -366,7 +116,7 @@ fn resumable(work: &Path, identity: &super::run_dir::Identity) -> Result<Progres
             p.display()
         )
     })?;
-    let prog: Progress = serde_json::from_slice(&bytes)
+    let prog: McProgress = serde_json::from_slice(&bytes)
         .map_err(|e| format!("{} cannot be read ({e})", p.display()))?;
     let v = serde_json::to_value(&prog).map_err(|e| e.to_string())?;
     if let Some(d) = super::run_dir::differs(&v, identity) {
@@ -382,7 +132,7 @@ fn resumable(work: &Path, identity: &super::run_dir::Identity) -> Result<Progres
 /// progress file counts): their summaries, exactly as the run computed them.
 fn restore(
     work: &Path,
-    prog: &Progress,
+    prog: &McProgress,
     errors: &ErrorSettings,
     n: usize,
     nominal_std: f64,
@@ -520,14 +270,10 @@ fn run(
     let nominal = sim.indicators(&nominal_trace.force);
     super::finite::check("the nominal indicators", &nominal)?;
     let sur = AffineSurrogate::build(&sim);
+    let study_hash = identity[0].1.as_str().unwrap_or_default().to_string();
+    let model_hash = super::model_hash(&study, &sim);
     let mut summary = McSummary {
-        format_version: 1,
-        model_hash: super::model_hash(&study, &sim),
-        study_hash: identity[0].1.as_str().unwrap_or_default().to_string(),
-        study: study.name.clone(),
-        tool_version: super::TOOL_VERSION.to_string(),
-        command_line: super::command_line(),
-        units: summary_units(),
+        header: super::run::header(&study, &study_hash, Some(&model_hash), summary_units()),
         distribution: study.errors.distribution,
         truncation_sigmas: study.errors.truncation_sigmas,
         seed: study.errors.seed,
@@ -553,8 +299,8 @@ fn run(
                     eprintln!("--resume: {why}; starting afresh (--force)");
                 }
                 super::run_dir::reset(&work)?;
-                Progress {
-                    study_hash: summary.study_hash.clone(),
+                McProgress {
+                    study_hash: summary.header.study_hash.clone(),
                     method: identity[1].1.clone(),
                     cases: Vec::new(),
                 }
@@ -569,8 +315,8 @@ fn run(
         },
         None => {
             super::run_dir::reset(&work)?;
-            Progress {
-                study_hash: summary.study_hash.clone(),
+            McProgress {
+                study_hash: summary.header.study_hash.clone(),
                 method: identity[1].1.clone(),
                 cases: Vec::new(),
             }
@@ -652,7 +398,7 @@ fn run(
             bar.inc(1);
         }
         bar.finish_and_clear();
-        summary.units.extend(rare_units());
+        summary.header.units.extend(rare_units());
     }
     summary.complete = true;
     summary.elapsed_s = t0.elapsed().as_secs_f64();
@@ -680,137 +426,6 @@ fn run(
         &[SAMPLES, INPUTS, SAMPLES_RUNNING, SUMMARY_RUNNING],
     )?;
     Ok((summary, dir))
-}
-
-/// Human-readable table of a summary.
-pub fn summary_table(s: &McSummary) -> String {
-    let mut t = format!(
-        "study {}: nominal window std {:.3} N, max {:.2} N, min {:.2} N\n",
-        s.study, s.nominal.std, s.nominal.max, s.nominal.min
-    );
-    if s.cases.iter().any(|c| c.offset_std_mm != c.sigma_mm) {
-        let _ = writeln!(
-            t,
-            "offsets {} (±{} σ): their standard deviation is the column offset std, not σ",
-            serde_json::to_value(s.distribution)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default(),
-            s.truncation_sigmas
-        );
-    }
-    let row = |t: &mut String, c: [&str; 11]| {
-        let _ = writeln!(
-            t,
-            "{:>9} {:>10} {:>8} {:>7} {:>11} {:>11} {:>11} {:>9} {:>19} {:>10} {:>8}",
-            c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10]
-        );
-    };
-    row(
-        &mut t,
-        [
-            "σ [mm]",
-            "offset std",
-            "samples",
-            "direct",
-            "std mean",
-            "max p95",
-            "min p05",
-            "p_loss",
-            "95 % CI",
-            "p_loss_any",
-            "time",
-        ],
-    );
-    row(
-        &mut t,
-        [
-            "", "[mm]", "", "", "[N]", "[N]", "[N]", "[-]", "[-]", "[-]", "[s]",
-        ],
-    );
-    for c in &s.cases {
-        row(
-            &mut t,
-            [
-                &format!("{}", c.sigma_mm),
-                &format!("{:.4}", c.offset_std_mm),
-                &format!("{}", c.samples),
-                &format!("{}", c.direct_samples),
-                &format!("{:.3}", c.std.mean),
-                &format!("{:.2}", c.max.p95),
-                &format!("{:.2}", c.min.p05),
-                &format!("{:.4}", c.p_loss),
-                &format!("[{:.4}, {:.4}]", c.p_loss_ci.0, c.p_loss_ci.1),
-                &format!("{:.4}", c.p_loss_any),
-                &format!("{:.2}", c.elapsed_s),
-            ],
-        );
-    }
-    if s.cases.iter().any(|c| c.rare.is_some()) {
-        t.push_str(&rare_table(&s.cases));
-    }
-    let _ = writeln!(
-        t,
-        "total {:.1} s (surrogate build {:.2} s)",
-        s.elapsed_s, s.surrogate.build_s
-    );
-    t
-}
-
-/// The rare-event lines of the table: P(loss) by importance sampling beside its bounds and the
-/// plain Monte Carlo estimate.
-fn rare_table(cases: &[CaseSummary]) -> String {
-    let mut t = String::from(
-        "contact loss in the window on the affine map, importance sampling (normal errors):\n",
-    );
-    let _ = writeln!(
-        t,
-        "{:>9} {:>12} {:>10} {:>25} {:>25} {:>9} {:>8} {:>7}",
-        "σ [mm]",
-        "p_loss_is",
-        "std error",
-        "95 % CI",
-        "bounds [max P_t, ΣP_t]",
-        "p_loss MC",
-        "draws",
-        "time"
-    );
-    for c in cases {
-        let Some(r) = &c.rare else { continue };
-        let e = &r.p_loss_is;
-        let _ = writeln!(
-            t,
-            "{:>9} {:>12.4e} {:>10.2e} {:>25} {:>25} {:>9.4} {:>8} {:>6.2}s",
-            c.sigma_mm,
-            e.estimate,
-            e.std_error,
-            format!("[{:.3e}, {:.3e}]", e.ci.0, e.ci.1),
-            format!("[{:.3e}, {:.3e}]", r.p_loss_bounds.0, r.p_loss_bounds.1),
-            c.p_loss,
-            r.is_samples,
-            r.is_s
-        );
-        for (name, est, b) in [
-            ("max", r.p_max_is, r.p_max_bounds),
-            ("min", r.p_min_is, r.p_min_bounds),
-        ] {
-            if let (Some(e), Some(b)) = (est, b) {
-                let _ = writeln!(
-                    t,
-                    "{:>9} {name}: {:.4e} ± {:.2e} (95 % CI [{:.3e}, {:.3e}], bounds [{:.3e}, {:.3e}])",
-                    "", e.estimate, e.std_error, e.ci.0, e.ci.1, b.0, b.1
-                );
-            }
-        }
-        if r.is_touch_before_range > 0 {
-            let _ = writeln!(
-                t,
-                "{:>9} run-in check: {} of {} draws also touch zero before the window (not part of the event)",
-                "", r.is_touch_before_range, r.is_samples
-            );
-        }
-    }
-    t
 }
 
 /// `ocrtol montecarlo`: runs, prints the summary (table or JSON), writes the report.

@@ -4,6 +4,7 @@
 //! too. No files are touched: these are values and their text.
 
 pub mod finite;
+pub mod montecarlo;
 pub mod spans;
 pub mod tolerance;
 
@@ -70,4 +71,15 @@ pub struct Phase {
     pub phase: String,
     /// Wall time [s].
     pub seconds: f64,
+}
+
+/// An offset [m] in mm as written to result files: 12 decimals (1e-15 m), trailing zeros cut.
+pub fn offset_mm(v: f64) -> String {
+    let s = format!("{:.12}", v * 1e3);
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" || s.is_empty() {
+        "0".into()
+    } else {
+        s.into()
+    }
 }

@@ -2,7 +2,7 @@
 //! intervals.
 
 /// Distribution summary of a sample of f64 values.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Distribution {
     pub mean: f64,
     pub sd: f64,

@@ -4,7 +4,7 @@
 //! ordered by sample id and do not depend on the thread count.
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::affine::{AffineSurrogate, SampleMethod, SampleResult};
 use crate::progress::Observe;
@@ -13,7 +13,7 @@ use crate::stats::summary::{Distribution as Dist, clopper_pearson, describe};
 use crate::study::ErrorSettings;
 
 /// How samples are evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// Affine surrogate; direct simulation only for samples predicted to lose contact.
@@ -90,7 +90,7 @@ pub fn run_case(
 }
 
 /// Summary of one σ (an entry of `cases` in summary.json). Forces in N.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseSummary {
     /// σ [mm].
     pub sigma_mm: f64,

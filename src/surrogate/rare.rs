@@ -74,7 +74,7 @@ pub struct RareEstimate {
 }
 
 /// An estimate as summary.json writes it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct IsInterval {
     /// Importance-sampling estimate.
     pub estimate: f64,
@@ -95,7 +95,7 @@ impl From<&RareEstimate> for IsInterval {
 }
 
 /// The rare-event estimates of one σ case (`montecarlo --rare-events`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct RareCase {
     /// P(contact loss at a window record) by importance sampling.
     pub p_loss_is: IsInterval,

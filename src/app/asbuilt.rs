@@ -8,29 +8,22 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use serde::Serialize;
-
 use super::read_offsets_file;
-use super::{AppError, TOOL_VERSION, Units, command_line, io_fail, offset_mm, units};
+use super::{AppError, io_fail, offset_mm};
 use crate::plan::{
-    self, Contribution, LimitCheck, Margins, PlanOutcome, PlanSettings, SectionLimits,
-    SolverReport, Verdict,
+    self, AGREE_N, Contribution, Margins, PlanOutcome, PlanSettings, SectionLimits, SolverReport,
+    Verdict,
 };
 use crate::report::figures;
 use crate::report::files::write_atomic;
+use crate::report::text::asbuilt::asbuilt_text;
+use crate::results::asbuilt::*;
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, Simulator};
 use crate::study::Study;
 use crate::study::offsets::SupportOffsets;
-use crate::surrogate::{AffineSurrogate, SampleMethod};
+use crate::surrogate::AffineSurrogate;
 
-/// The finished result of `asbuilt --out`: written last.
-pub const VERDICT: &str = "verdict.json";
-/// The plan, one row per support.
-pub const PLAN_CSV: &str = "plan.csv";
-/// The predicted and direct indicators of a plan must agree to this [N] (in contact the map is
-/// exact; the direct run differs only by round-off, ~1e-9 N).
-pub const AGREE_N: f64 = 1e-6;
 /// Supports listed as the largest contributors.
 const TOP: usize = 5;
 
@@ -47,146 +40,6 @@ pub struct AsbuiltOptions {
     pub out: Option<PathBuf>,
     /// Replace a different study's result in `out`.
     pub force: bool,
-}
-
-/// One limit judged, as verdict.json writes it.
-#[derive(Debug, Clone, Serialize)]
-pub struct Judged {
-    /// The section's value [N].
-    pub value: f64,
-    /// The limit [N].
-    pub limit: f64,
-    /// How far inside the limit [N] (> 0 passes).
-    pub margin: f64,
-    /// Whether it passes.
-    pub pass: bool,
-    /// The study key of the limit.
-    pub key: &'static str,
-    /// The limit in words.
-    pub describe: String,
-}
-
-fn judged(checks: &[LimitCheck]) -> BTreeMap<&'static str, Judged> {
-    checks
-        .iter()
-        .map(|c| {
-            (
-                c.name,
-                Judged {
-                    value: c.value,
-                    limit: c.limit,
-                    margin: c.margin,
-                    pass: c.pass,
-                    key: c.key,
-                    describe: c.describe.clone(),
-                },
-            )
-        })
-        .collect()
-}
-
-/// One support's row of a plan.
-#[derive(Debug, Clone, Serialize)]
-pub struct Adjustment {
-    /// Support index (from 0).
-    pub support: usize,
-    /// Its position [m].
-    pub x_m: f64,
-    /// Surveyed offset [mm].
-    pub measured_mm: f64,
-    /// Correction to apply [mm] (raise: +).
-    pub adjust_mm: f64,
-    /// Offset after the correction [mm].
-    pub corrected_mm: f64,
-}
-
-/// A support's share of the deviation, as written.
-#[derive(Debug, Clone, Serialize)]
-pub struct Share {
-    /// Support index (from 0).
-    pub support: usize,
-    /// Its position [m].
-    pub x_m: f64,
-    /// Surveyed offset [mm].
-    pub offset_mm: f64,
-    /// Share of the deviation from the nominal window force (shares add up to 1).
-    pub share: f64,
-}
-
-/// The plan part of verdict.json.
-#[derive(Debug, Clone, Serialize)]
-pub struct PlanReport {
-    /// Whether corrections within the bounds meet every limit (on the affine map).
-    pub feasible: bool,
-    /// Why not, when not.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub why: Option<String>,
-    /// Smallest window std the bounds allow [N], when infeasible with a std limit.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub smallest_std_n: Option<f64>,
-    /// Supports corrected (|adjust| ≥ 0.001 mm), in support order.
-    pub adjustments: Vec<Adjustment>,
-    /// Σ |adjust| [mm].
-    pub total_adjust_mm: f64,
-    /// Margins kept from each limit [N].
-    pub margins: Margins,
-    /// How the plan was chosen.
-    pub settings: PlanSettings,
-    /// Indicators the affine map predicts for the corrected section.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub predicted: Option<Indicators>,
-    /// Indicators of the direct nonlinear simulation of the corrected section.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub direct: Option<Indicators>,
-    /// The limits judged on the direct run.
-    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
-    pub direct_verdict: BTreeMap<&'static str, Judged>,
-    /// Largest |predicted − direct| over the force indicators [N].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_difference_n: Option<f64>,
-    /// Whether the plan is valid: the direct run passes every limit and agrees with the
-    /// prediction to 1e-6 N.
-    pub valid: bool,
-    /// What clarabel did.
-    pub solver: SolverReport,
-}
-
-/// verdict.json, and the `--json` output.
-#[derive(Debug, Clone, Serialize)]
-pub struct AsbuiltReport {
-    /// Version of this file's format.
-    pub format_version: u32,
-    /// ocrtol version that produced it.
-    pub tool_version: String,
-    /// Command line that produced it.
-    pub command_line: String,
-    /// Field name → unit.
-    pub units: Units,
-    /// Study name.
-    pub study: String,
-    /// Fingerprint of the resolved study.
-    pub study_hash: String,
-    /// The survey file as given.
-    pub survey: String,
-    /// Fingerprint of the surveyed offsets.
-    pub survey_hash: String,
-    /// Every limit judged on the surveyed section.
-    pub verdict: BTreeMap<&'static str, Judged>,
-    /// Whether the surveyed section passes every limit.
-    pub pass: bool,
-    /// How its indicators were obtained.
-    pub method: SampleMethod,
-    /// Its window indicators.
-    pub indicators: Indicators,
-    /// The supports contributing most to the deviation from nominal (largest share first).
-    pub contributions: Vec<Share>,
-    /// The plan (with `--plan`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub plan: Option<PlanReport>,
-    /// Wall time to build the model and the affine map [s].
-    pub build_s: f64,
-    /// Wall time of the whole command [s].
-    pub elapsed_s: f64,
 }
 
 /// What `asbuilt` found: the report and whether the plan needs exit code 3 (infeasible) or 1
@@ -255,44 +108,8 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     } else {
         (None, None)
     };
-    let mut u = units(super::INDICATOR_UNITS);
-    u.extend(units(&[
-        ("format_version", "-"),
-        ("value", "N"),
-        ("limit", "N"),
-        ("margin", "N"),
-        ("share", "-"),
-        ("support", "-"),
-        ("x_m", "m"),
-        ("offset_mm", "mm"),
-        ("measured_mm", "mm"),
-        ("adjust_mm", "mm"),
-        ("corrected_mm", "mm"),
-        ("total_adjust_mm", "mm"),
-        ("smallest_std_n", "N"),
-        ("max_difference_n", "N"),
-        ("loss_n", "N"),
-        ("std_n", "N"),
-        ("max_n", "N"),
-        ("min_n", "N"),
-        ("margin_n", "N"),
-        ("max_adjust_mm", "mm"),
-        ("max_supports", "-"),
-        ("iterations", "-"),
-        ("solve_s", "s"),
-        ("solves", "-"),
-        ("active_records", "-"),
-        ("records", "-"),
-        ("build_s", "s"),
-        ("elapsed_s", "s"),
-    ]));
     let mut report = AsbuiltReport {
-        format_version: 1,
-        tool_version: TOOL_VERSION.into(),
-        command_line: command_line(),
-        units: u,
-        study: study.name.clone(),
-        study_hash,
+        header: super::run::header(study, &study_hash, None, asbuilt_units()),
         survey: o.survey.display().to_string(),
         survey_hash,
         verdict: judged(&v.checks),
@@ -513,169 +330,6 @@ fn write_results(
     let json = serde_json::to_string_pretty(r).expect("report serialises");
     let path = dir.join(VERDICT);
     write_atomic(&path, json.as_bytes()).map_err(io_fail(&path))
-}
-
-/// The terminal text of a result.
-pub fn asbuilt_text(r: &AsbuiltReport) -> String {
-    let mut s = String::new();
-    let how = match r.method {
-        SampleMethod::Surrogate => "exact affine prediction (contact held)",
-        SampleMethod::Direct => "direct simulation (the prediction loses contact)",
-    };
-    let _ = writeln!(s, "as-built verdict of {} ({}), {how}", r.survey, r.study);
-    let _ = writeln!(
-        s,
-        "{:<60} {:>11} {:>11} {:>11}  result",
-        "limit", "value [N]", "limit [N]", "margin [N]"
-    );
-    let order = ["loss", "std", "max", "min"];
-    let row = |s: &mut String, j: &Judged| {
-        let _ = writeln!(
-            s,
-            "{:<60} {:>11.3} {:>11.3} {:>11.3}  {}",
-            j.describe,
-            j.value,
-            j.limit,
-            j.margin,
-            if j.pass { "pass" } else { "FAIL" }
-        );
-    };
-    for k in order {
-        if let Some(j) = r.verdict.get(k) {
-            row(&mut s, j);
-        }
-    }
-    let failed: Vec<&str> = order
-        .iter()
-        .copied()
-        .filter(|k| r.verdict.get(k).is_some_and(|j| !j.pass))
-        .collect();
-    if r.pass {
-        let _ = writeln!(s, "verdict: PASS (every limit met)");
-    } else {
-        let _ = writeln!(s, "verdict: FAIL ({})", failed.join(", "));
-    }
-    if !r.contributions.is_empty() {
-        let _ = writeln!(
-            s,
-            "supports contributing most to the deviation from the nominal force:"
-        );
-        for c in &r.contributions {
-            let _ = writeln!(
-                s,
-                "  support {:>2} at {:>7.2} m, offset {:>+8.2} mm: {:>5.1} %",
-                c.support,
-                c.x_m,
-                c.offset_mm,
-                100.0 * c.share
-            );
-        }
-    }
-    if let Some(p) = &r.plan {
-        plan_text(&mut s, p, &r.verdict);
-    }
-    s
-}
-
-fn plan_text(s: &mut String, p: &PlanReport, limits: &BTreeMap<&'static str, Judged>) {
-    let sv = &p.solver;
-    if sv.solves == 0 {
-        let _ = writeln!(s, "plan: none needed, the section passes");
-        return;
-    }
-    let _ = writeln!(
-        s,
-        "plan: clarabel {} ({} iterations in {} programme{}, {:.3} s solve time; {} of {} force \
-         records active)",
-        sv.status,
-        sv.iterations,
-        sv.solves,
-        if sv.solves == 1 { "" } else { "s" },
-        sv.solve_s,
-        sv.active_records,
-        sv.records
-    );
-    if !p.feasible {
-        let _ = writeln!(s, "plan: INFEASIBLE: {}", p.why.as_deref().unwrap_or("?"));
-        if let Some(x) = p.smallest_std_n {
-            let _ = writeln!(
-                s,
-                "the smallest window std that corrections within ±{} mm allow{}: {x:.3} N",
-                p.settings.max_adjust_mm,
-                if p.settings.max_supports.is_some() {
-                    " on the supports the re-weighting chose"
-                } else {
-                    ""
-                }
-            );
-        }
-        return;
-    }
-    let m = &p.margins;
-    let margins: Vec<String> = [
-        ("loss", "contact", m.loss_n),
-        ("std", "std", m.std_n),
-        ("max", "max", m.max_n),
-        ("min", "min", m.min_n),
-    ]
-    .iter()
-    .filter(|(k, _, _)| limits.contains_key(k))
-    .map(|(_, name, v)| format!("{name} {v:.3} N"))
-    .collect();
-    let _ = writeln!(
-        s,
-        "{} support{} to correct, total {:.2} mm (margins kept: {})",
-        p.adjustments.len(),
-        if p.adjustments.len() == 1 { "" } else { "s" },
-        p.total_adjust_mm,
-        margins.join(", ")
-    );
-    let _ = writeln!(
-        s,
-        "{:>8} {:>9} {:>14} {:>12} {:>15}",
-        "support", "x [m]", "measured [mm]", "adjust [mm]", "corrected [mm]"
-    );
-    for a in &p.adjustments {
-        let _ = writeln!(
-            s,
-            "{:>8} {:>9.2} {:>14.2} {:>+12.2} {:>15.2}",
-            a.support, a.x_m, a.measured_mm, a.adjust_mm, a.corrected_mm
-        );
-    }
-    if let (Some(pr), Some(d)) = (&p.predicted, &p.direct) {
-        let _ = writeln!(
-            s,
-            "corrected section, plan's prediction against direct simulation:"
-        );
-        let _ = writeln!(
-            s,
-            "{:<16} {:>12} {:>12} {:>10}",
-            "indicator", "plan [N]", "direct [N]", "|diff| [N]"
-        );
-        for (name, a, b) in [
-            ("max", pr.max, d.max),
-            ("min", pr.min, d.min),
-            ("mean", pr.mean, d.mean),
-            ("std", pr.std, d.std),
-            ("filtered max", pr.filtered_max, d.filtered_max),
-            ("filtered min", pr.filtered_min, d.filtered_min),
-            ("filtered std", pr.filtered_std, d.filtered_std),
-        ] {
-            let _ = writeln!(s, "{name:<16} {a:>12.6} {b:>12.6} {:>10.1e}", (a - b).abs());
-        }
-        let _ = writeln!(
-            s,
-            "plan {}: the direct run {} every limit; prediction and direct agree to {:.1e} N \
-             (required {AGREE_N:.0e} N)",
-            if p.valid { "VALID" } else { "NOT VALID" },
-            if p.direct_verdict.values().all(|j| j.pass) {
-                "passes"
-            } else {
-                "does NOT pass"
-            },
-            p.max_difference_n.unwrap_or(f64::NAN)
-        );
-    }
 }
 
 /// `ocrtol asbuilt`: judges (and plans), prints the verdict (tables or JSON); exit code 3 when

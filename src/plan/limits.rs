@@ -164,7 +164,7 @@ impl LimitCheck {
 pub const MIN_MARGIN_N: f64 = 1e-3;
 
 /// The margins [N] a plan keeps from each limit.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Margins {
     /// Raw force stays ≥ this at every record that decides contact [N], > 0.
     pub loss_n: f64,

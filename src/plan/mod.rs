@@ -12,3 +12,7 @@ pub use limits::{LimitCheck, Margins, SectionLimits, StdLimit};
 pub use settings::{PlanError, PlanSettings};
 pub use socp::{Plan, PlanOutcome, SolverReport, plan};
 pub use verdict::{Contribution, Verdict, contributions, verdict};
+
+/// The predicted and direct indicators of a plan must agree to this [N] (in contact the map is
+/// exact; the direct run differs only by round-off, ~1e-9 N).
+pub const AGREE_N: f64 = 1e-6;

@@ -37,7 +37,7 @@ const REWEIGHT_PASSES: usize = 8;
 const REWEIGHT_EPS_MM: f64 = 0.1;
 
 /// What clarabel did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct SolverReport {
     /// Status of the last programme solved.
     pub status: String,

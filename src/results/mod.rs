@@ -3,6 +3,7 @@
 //! `app` writes them, `report` reads them back typed. CSV tables of results are written here
 //! too. No files are touched: these are values and their text.
 
+pub mod asbuilt;
 pub mod finite;
 pub mod montecarlo;
 pub mod spans;

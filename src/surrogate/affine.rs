@@ -17,7 +17,7 @@ use crate::sim::run::LaneInputs;
 use crate::sim::{ContactLaw, Simulator, Snapshot};
 
 /// How a sample's indicators were obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SampleMethod {
     /// From the affine prediction (exact: contact never lost).

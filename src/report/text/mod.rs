@@ -1,6 +1,7 @@
 //! The terminal's text of each result: tables a command prints, made from the typed result
 //! (printing kept apart from the data it prints).
 
+pub mod asbuilt;
 pub mod montecarlo;
 pub mod spans;
 pub mod tolerance;

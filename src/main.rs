@@ -14,7 +14,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
             clap_complete::generate(shell, &mut Cli::command(), "ocrtol", &mut std::io::stdout());
             Ok(())
         }
-        Command::Simulate(a) => app::simulate_command(&a, quiet),
+        Command::Simulate(a) => app::simulate::command(&a, quiet),
         Command::Tolerance(a) => app::tolerance::command(&a, quiet),
         Command::Spans(a) => app::spans::command(&a, quiet),
         Command::Montecarlo(a) => app::montecarlo::command(&a, quiet),

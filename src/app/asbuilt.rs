@@ -151,7 +151,7 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
 
 fn survey_hash(s: &SupportOffsets) -> String {
     let text: String = s.offsets_m.iter().map(|v| format!("{v:e}\n")).collect();
-    super::run_dir::fnv_hex(&text)
+    crate::results::resolved::fnv_hex(&text)
 }
 
 fn plan_and_check(

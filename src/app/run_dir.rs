@@ -100,16 +100,6 @@ pub fn lock(dir: &Path) -> Result<Lock, AppError> {
     )))
 }
 
-/// FNV-1a (64 bit) of `text` as 16 hex digits.
-pub fn fnv_hex(text: &str) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
-
 /// The temporary folder a command works in: `dir/.partial-<command>`.
 pub fn work_dir(dir: &Path, command: &str) -> PathBuf {
     dir.join(format!(".partial-{command}"))
@@ -176,8 +166,10 @@ pub fn recorded_study_hash(dir: &Path) -> Option<String> {
     while body.starts_with('#') {
         body = body.split_once('\n').map_or("", |(_, rest)| rest);
     }
-    let body = body.find(super::DERIVED_MARK).map_or(body, |i| &body[..i]);
-    Some(fnv_hex(body))
+    let body = body
+        .find(crate::results::resolved::DERIVED_MARK)
+        .map_or(body, |i| &body[..i]);
+    Some(crate::results::resolved::fnv_hex(body))
 }
 
 /// Refuses (exit code 2) a `command` run of the resolved study `hash` that would replace the

@@ -6,6 +6,8 @@
 pub mod asbuilt;
 pub mod finite;
 pub mod montecarlo;
+pub mod resolved;
+pub mod simulate;
 pub mod spans;
 pub mod tolerance;
 

@@ -3,6 +3,7 @@
 
 pub mod asbuilt;
 pub mod montecarlo;
+pub mod simulate;
 pub mod spans;
 pub mod tolerance;
 

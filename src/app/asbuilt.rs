@@ -357,10 +357,9 @@ pub fn command(a: &crate::cli::AsbuiltArgs, quiet: bool) -> Result<(), AppError>
         }
     }
     match &r.report.plan {
-        Some(p) if !p.feasible => Err(AppError::NoAnswer(format!(
-            "no plan: {}",
-            p.why.as_deref().unwrap_or("infeasible")
-        ))),
+        Some(p) if !p.feasible => Err(AppError::NoPlan(
+            p.why.as_deref().unwrap_or("infeasible").into(),
+        )),
         Some(p) if !p.valid => Err(AppError::Failed(
             "the plan is not confirmed by the direct simulation of the corrected section (see \
              the table above)"

@@ -29,7 +29,7 @@ fn unit(phase: &str) -> &'static str {
 }
 
 /// A progress bar on stderr counting `unit` (hidden when `show` is false).
-pub(crate) fn progress_bar(total: u64, unit: &str, show: bool) -> ProgressBar {
+fn progress_bar(total: u64, unit: &str, show: bool) -> ProgressBar {
     if !show {
         return ProgressBar::hidden();
     }

@@ -18,7 +18,6 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-pub(crate) use self::bars::progress_bar;
 use crate::report::files::write_atomic;
 pub(crate) use crate::report::text::count;
 pub(crate) use crate::results::{INDICATOR_UNITS, finite, offset_mm, units};
@@ -28,22 +27,62 @@ use crate::tolerance::ToleranceError;
 
 pub use offsets_file::{OffsetsFile, read_offsets_file};
 
-/// Errors at the edge of the tool. `BadInput` maps to exit code 2.
+/// Errors at the edge of the tool, one variant per kind of failure, the lower layers' errors
+/// kept as sources. The exit code is chosen from the variant in one place,
+/// [`exit_code`](Self::exit_code): 2 for bad input, 3 for a question without answer, 1
+/// otherwise.
 #[derive(Debug, thiserror::Error)]
 pub enum AppError {
     /// The user's input is wrong (study file, offsets file, options, output folder).
     #[error("{0}")]
     BadInput(String),
     /// A key of the study file is wrong (found while building the model or the layouts);
-    /// [`in_file`](Self::in_file) names the file. Maps to exit code 2.
+    /// [`in_file`](Self::in_file) names the file.
     #[error("{0}")]
-    Study(String),
-    /// Something failed while running (e.g. a disk filled up).
+    Study(#[source] StudyError),
+    /// The model could not be built (a study key: exit 2) or the run failed numerically
+    /// (exit 1).
+    #[error("{0}")]
+    Sim(#[source] SimError),
+    /// No admissible σ (the tolerance engine's outcome).
+    #[error("{0}")]
+    NoAnswer(#[source] ToleranceError),
+    /// No plan of corrections meets the limits.
+    #[error("no plan: {0}")]
+    NoPlan(String),
+    /// A result holds a number that is not finite.
+    #[error("{0}")]
+    NonFinite(#[source] finite::NonFinite),
+    /// A file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Something else failed while running.
     #[error("{0}")]
     Failed(String),
-    /// The question has no answer (e.g. no σ ≥ 0 meets a limit). Maps to exit code 3.
-    #[error("{0}")]
-    NoAnswer(String),
+    /// An error about a key of the study file `path`.
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The study file.
+        path: PathBuf,
+        /// The error.
+        #[source]
+        source: Box<AppError>,
+    },
+    /// A run that failed after finishing work it kept for `--resume`.
+    #[error("{source}. {note}")]
+    Resumable {
+        /// Why it failed.
+        #[source]
+        source: Box<AppError>,
+        /// What was kept and how to continue.
+        note: String,
+    },
 }
 
 impl AppError {
@@ -51,17 +90,27 @@ impl AppError {
     pub fn exit_code(&self) -> i32 {
         match self {
             AppError::BadInput(_) | AppError::Study(_) => 2,
-            AppError::NoAnswer(_) => 3,
+            AppError::Sim(e) if !e.is_numerical() => 2,
+            AppError::NoAnswer(_) | AppError::NoPlan(_) => 3,
+            AppError::InFile { source, .. } | AppError::Resumable { source, .. } => {
+                source.exit_code()
+            }
+            AppError::Sim(_) | AppError::NonFinite(_) | AppError::Write { .. } => 1,
             AppError::Failed(_) => 1,
         }
     }
-}
 
-impl AppError {
     /// Names the study file `path` in an error about one of its keys.
     pub fn in_file(self, path: &Path) -> Self {
         match self {
-            AppError::Study(m) => AppError::BadInput(format!("{}: {m}", path.display())),
+            AppError::Study(_) => AppError::InFile {
+                path: path.into(),
+                source: Box::new(self),
+            },
+            AppError::Sim(ref e) if !e.is_numerical() => AppError::InFile {
+                path: path.into(),
+                source: Box::new(self),
+            },
             e => e,
         }
     }
@@ -69,29 +118,25 @@ impl AppError {
 
 impl From<StudyError> for AppError {
     fn from(e: StudyError) -> Self {
-        AppError::Study(e.to_string())
+        AppError::Study(e)
     }
 }
 
 impl From<ToleranceError> for AppError {
     fn from(e: ToleranceError) -> Self {
-        AppError::NoAnswer(e.to_string())
+        AppError::NoAnswer(e)
     }
 }
 
 impl From<finite::NonFinite> for AppError {
     fn from(e: finite::NonFinite) -> Self {
-        AppError::Failed(e.to_string())
+        AppError::NonFinite(e)
     }
 }
 
 impl From<SimError> for AppError {
     fn from(e: SimError) -> Self {
-        if e.is_numerical() {
-            AppError::Failed(e.to_string())
-        } else {
-            AppError::Study(e.to_string())
-        }
+        AppError::Sim(e)
     }
 }
 
@@ -109,7 +154,10 @@ pub fn load_study(path: &Path) -> Result<Study, AppError> {
 }
 
 pub(crate) fn io_fail(path: &Path) -> impl Fn(std::io::Error) -> AppError + '_ {
-    move |e| AppError::Failed(format!("cannot write {}: {e}", path.display()))
+    move |source| AppError::Write {
+        path: path.into(),
+        source,
+    }
 }
 
 /// The study with `--samples` applied (≥ 1), validated.

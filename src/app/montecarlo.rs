@@ -4,13 +4,15 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use super::bars::Bars;
+use super::run::{Run, RunSpec, identity};
+use super::run_dir::Identity;
 use super::section_files::{write_examples, write_section_files};
-use super::{AppError, progress_bar, remove_stale, write_resolved_study};
-use crate::progress::Observe;
+use super::{AppError, remove_stale, write_resolved_study};
+use crate::progress::{Observe, Silent};
 use crate::report::files::write_atomic;
 use crate::report::text::montecarlo::summary_table;
 use crate::results::montecarlo::*;
-use crate::sim::Simulator;
 use crate::study::{ErrorSettings, Study};
 use crate::surrogate::montecarlo::{CaseSummary, summarize};
 use crate::surrogate::rare::StudyEvents;
@@ -108,7 +110,7 @@ fn check_case(case: &CaseResult) -> Result<(), AppError> {
 
 /// The finished cases of an interrupted run in `work` that `--resume` can continue: the
 /// progress file when it belongs to `identity`, else why not.
-fn resumable(work: &Path, identity: &super::run_dir::Identity) -> Result<McProgress, String> {
+fn resumable(work: &Path, identity: &Identity) -> Result<McProgress, String> {
     let p = work.join(PROGRESS);
     let bytes = std::fs::read(&p).map_err(|_| {
         format!(
@@ -192,27 +194,24 @@ fn restore(
 pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), AppError> {
     let mut taken = None;
     run(study, o, &mut taken).map_err(|e| match (&e, taken) {
-        (AppError::Failed(m) | AppError::NoAnswer(m), Some((work, identity))) => {
-            match resumable(&work, &identity) {
-                Ok(p) if !p.cases.is_empty() => {
-                    let note = format!(
-                        "{m}. The {} finished σ case{} of this run {} kept in {}: rerun the same \
+        (_, Some((work, identity))) if e.exit_code() != 2 => match resumable(&work, &identity) {
+            Ok(p) if !p.cases.is_empty() => {
+                let note = format!(
+                    "The {} finished σ case{} of this run {} kept in {}: rerun the same \
                          command with --resume to continue from {}",
-                        p.cases.len(),
-                        if p.cases.len() == 1 { "" } else { "s" },
-                        if p.cases.len() == 1 { "is" } else { "are" },
-                        work.display(),
-                        if p.cases.len() == 1 { "it" } else { "them" },
-                    );
-                    if matches!(e, AppError::Failed(_)) {
-                        AppError::Failed(note)
-                    } else {
-                        AppError::NoAnswer(note)
-                    }
+                    p.cases.len(),
+                    if p.cases.len() == 1 { "" } else { "s" },
+                    if p.cases.len() == 1 { "is" } else { "are" },
+                    work.display(),
+                    if p.cases.len() == 1 { "it" } else { "them" },
+                );
+                AppError::Resumable {
+                    source: Box::new(e),
+                    note,
                 }
-                _ => e,
             }
-        }
+            _ => e,
+        },
         _ => e,
     })
 }
@@ -222,210 +221,256 @@ pub fn montecarlo(study: &Study, o: &McOptions) -> Result<(McSummary, PathBuf), 
 fn run(
     study: &Study,
     o: &McOptions,
-    taken: &mut Option<(PathBuf, super::run_dir::Identity)>,
+    taken: &mut Option<(PathBuf, Identity)>,
 ) -> Result<(McSummary, PathBuf), AppError> {
     let t0 = Instant::now();
     let study = check_options(study, o)?;
-    let n = study.errors.samples;
-    super::run_dir::check_memory(
-        "this Monte Carlo",
-        super::run_dir::samples_key(o.samples),
-        n,
-        MC_BYTES_PER_SAMPLE,
-    )?;
-    let sim = Simulator::new(&study.model())?;
-    let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
-    let identity: super::run_dir::Identity = vec![
-        ("study_hash", super::study_hash(&study, Some(&sim)).into()),
-        (
+    let bars = Bars::new(o.progress);
+    let spec = RunSpec {
+        command: "montecarlo",
+        result: SUMMARY,
+        what: "this Monte Carlo",
+        bytes_per_sample: MC_BYTES_PER_SAMPLE,
+        samples: o.samples,
+        out: o.out.clone(),
+        force: o.force,
+        resume: o.resume,
+        identity: vec![(
             "method",
             serde_json::to_value(o.method).expect("method serialises"),
-        ),
-    ];
-    // A failed run keeps its finished cases (the progress file) for --resume.
-    let rd = super::run_dir::take(&dir, "montecarlo", SUMMARY, &identity, o.force, o.resume)?
-        .keep_when_holding(PROGRESS);
-    let work = rd.work.clone();
-    *taken = Some((work.clone(), identity.clone()));
-    let prog = if o.resume {
-        match resumable(&work, &identity) {
-            Ok(p) => Some(p),
-            Err(why) if o.force => {
-                if o.progress {
-                    eprintln!("--resume: {why}; starting afresh (--force)");
-                }
-                None
-            }
-            Err(why) => {
-                return Err(AppError::BadInput(format!(
-                    "--resume: {why}. Run without --resume, or add --force to start afresh"
-                )));
-            }
-        }
-    } else {
-        None
+        )],
+        // a failed run keeps its finished cases (the progress file) for --resume
+        keep: Some(PROGRESS),
     };
-
-    let nominal_trace = sim.simulate_offsets(&vec![0.0; sim.supports()]);
-    let nominal = sim.indicators(&nominal_trace.force);
-    super::finite::check("the nominal indicators", &nominal)?;
-    let sur = AffineSurrogate::build(&sim);
-    let study_hash = identity[0].1.as_str().unwrap_or_default().to_string();
-    let model_hash = super::model_hash(&study, &sim);
+    let run = Run::new(&study, &spec, &Silent)?;
+    let work = run.folder.work.clone();
+    let id = identity(&run.study_hash, &spec);
+    *taken = Some((work.clone(), id.clone()));
+    let resume = resume_point(o, &work, &id)?;
+    super::finite::check("the nominal indicators", &run.nominal)?;
+    let sur = AffineSurrogate::build(&run.sim);
     let mut summary = McSummary {
-        header: super::run::header(&study, &study_hash, Some(&model_hash), summary_units()),
-        distribution: study.errors.distribution,
-        truncation_sigmas: study.errors.truncation_sigmas,
-        seed: study.errors.seed,
+        header: run.header(summary_units()),
+        distribution: run.study.errors.distribution,
+        truncation_sigmas: run.study.errors.truncation_sigmas,
+        seed: run.study.errors.seed,
         method: o.method,
         complete: false,
-        nominal,
+        nominal: run.nominal,
         surrogate: SurrogateInfo {
             free_supports: sur.free_supports(),
             build_s: sur.build_s,
-            modes: sim.modes(),
+            modes: run.sim.modes(),
         },
         cases: Vec::new(),
         elapsed_s: 0.0,
     };
-    let mut prog = match prog {
-        Some(p) => match restore(&work, &p, &study.errors, n, nominal.std) {
-            Ok(cases) => {
-                summary.cases = cases;
-                p
-            }
-            Err(why) if o.force => {
-                if o.progress {
-                    eprintln!("--resume: {why}; starting afresh (--force)");
-                }
-                super::run_dir::reset(&work)?;
-                McProgress {
-                    study_hash: summary.header.study_hash.clone(),
-                    method: identity[1].1.clone(),
-                    cases: Vec::new(),
-                }
-            }
-            Err(why) => {
-                return Err(AppError::BadInput(format!(
-                    "--resume: the interrupted run in {} cannot be continued: {why}. Add --force \
-                     to start afresh",
-                    work.display()
-                )));
-            }
-        },
-        None => {
-            super::run_dir::reset(&work)?;
-            McProgress {
-                study_hash: summary.header.study_hash.clone(),
-                method: identity[1].1.clone(),
-                cases: Vec::new(),
-            }
-        }
+    let mut prog = restore_or_reset(&run, o, resume, &id, &mut summary)?;
+    write_resolved_study(&work, &run.study, Some(&run.sim))?;
+    let ctx = Cases {
+        run: &run,
+        sur: &sur,
+        o,
+        bars: &bars,
+        t0,
     };
-    write_resolved_study(&work, &study, Some(&sim))?;
-
-    let open = |name: &str, fresh: bool| -> Result<std::io::BufWriter<std::fs::File>, AppError> {
-        let p = work.join(name);
-        let f = if fresh {
-            std::fs::File::create(&p)
-        } else {
-            std::fs::OpenOptions::new().append(true).open(&p)
-        };
-        f.map(std::io::BufWriter::new).map_err(super::io_fail(&p))
-    };
-    let fresh = prog.cases.is_empty();
-    let mut samples_w = open(SAMPLES_RUNNING, fresh)?;
-    let mut exact_w = open(EXACT_RUNNING, fresh)?;
-    if fresh {
-        let p = work.join(SAMPLES_RUNNING);
-        writeln!(samples_w, "{SAMPLES_HEADER}").map_err(super::io_fail(&p))?;
-    }
-    let done = prog.cases.len();
-    let todo = &study.errors.sigma_mm[done..];
-    let bars = super::bars::Bars::new(o.progress);
-    for &sigma in todo {
-        bars.start(&format!("σ = {sigma} mm"), n);
-        let case = run_case(&sur, &study.errors, sigma, n, o.method, &bars);
-        bars.finish();
-        check_case(&case)?;
-        summary.cases.push(summarize(&case, nominal.std));
-        let flush =
-            |w: &mut std::io::BufWriter<std::fs::File>,
-             rows: &dyn Fn(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-             name: &str|
-             -> Result<u64, AppError> {
-                let p = work.join(name);
-                rows(w)
-                    .and_then(|()| w.flush())
-                    .and_then(|()| w.get_ref().sync_data())
-                    .and_then(|()| w.get_ref().metadata())
-                    .map(|m| m.len())
-                    .map_err(super::io_fail(&p))
-            };
-        let samples_bytes = flush(
-            &mut samples_w,
-            &|w| write_sample_rows(w, &case),
-            SAMPLES_RUNNING,
-        )?;
-        let exact_bytes = flush(&mut exact_w, &|w| write_exact_rows(w, &case), EXACT_RUNNING)?;
-        drop(case);
-        prog.cases.push(ProgressCase {
-            sigma_mm: sigma,
-            elapsed_s: summary.cases.last().map_or(0.0, |c| c.elapsed_s),
-            samples_bytes,
-            exact_bytes,
-        });
-        summary.elapsed_s = t0.elapsed().as_secs_f64();
-        super::write_json(&work.join(SUMMARY_RUNNING), &summary)?;
-        let p = work.join(PROGRESS);
-        let text = serde_json::to_string_pretty(&prog).expect("progress serialises");
-        write_atomic(&p, text.as_bytes()).map_err(super::io_fail(&p))?;
-    }
-    drop(samples_w);
-    drop(exact_w);
+    ctx.run_cases(&mut summary, &mut prog)?;
     if let Some(n_is) = o.rare_events {
-        let l = &study.limits;
-        let events = StudyEvents::new(
-            &sur,
-            l.max_force_n,
-            l.min_force_n,
-            l.indicators == crate::study::JudgedIndicators::Filtered,
-        );
-        let bar = progress_bar(summary.cases.len() as u64, "σ cases", o.progress);
-        bar.set_message("rare events (importance sampling)");
-        for c in &mut summary.cases {
-            c.rare = Some(events.case(c.sigma_mm * 1e-3, n_is, study.errors.seed));
-            bar.inc(1);
-        }
-        bar.finish_and_clear();
-        summary.header.units.extend(rare_units());
+        ctx.rare_events(n_is, &mut summary);
     }
     summary.complete = true;
     summary.elapsed_s = t0.elapsed().as_secs_f64();
     super::finite::check(SUMMARY, &summary)?;
-    write_section_files(&work, &sim, &sur)?;
-    write_examples(&work, &sim, &sur, &study.errors, &study.errors.sigma_mm)?;
-    if o.inputs {
-        let p = work.join(INPUTS);
-        let tmp = crate::report::files::partial_name(&p);
-        std::fs::File::create(&tmp)
-            .map(std::io::BufWriter::new)
-            .and_then(|mut w| {
-                write_inputs_csv(&mut w, &sur, &study.errors, &study.errors.sigma_mm, n)?;
-                w.flush()
-            })
-            .and_then(|()| std::fs::rename(&tmp, &p))
-            .map_err(super::io_fail(&p))?;
+    ctx.finish(&summary)?;
+    Ok((summary, run.dir()))
+}
+
+/// With `--resume`, the record of the interrupted run to continue (None: start afresh, with
+/// `--force` when it cannot be continued).
+fn resume_point(o: &McOptions, work: &Path, id: &Identity) -> Result<Option<McProgress>, AppError> {
+    if !o.resume {
+        return Ok(None);
     }
-    let p = work.join(SAMPLES);
-    std::fs::rename(work.join(SAMPLES_RUNNING), &p).map_err(super::io_fail(&p))?;
-    remove_stale(&work, &[SUMMARY_RUNNING, EXACT_RUNNING, PROGRESS])?;
-    super::write_json(&work.join(SUMMARY), &summary)?;
-    rd.finish(
-        SUMMARY,
-        &[SAMPLES, INPUTS, SAMPLES_RUNNING, SUMMARY_RUNNING],
-    )?;
-    Ok((summary, dir))
+    match resumable(work, id) {
+        Ok(p) => Ok(Some(p)),
+        Err(why) if o.force => {
+            if o.progress {
+                eprintln!("--resume: {why}; starting afresh (--force)");
+            }
+            Ok(None)
+        }
+        Err(why) => Err(AppError::BadInput(format!(
+            "--resume: {why}. Run without --resume, or add --force to start afresh"
+        ))),
+    }
+}
+
+/// The finished cases of `resume` restored into `summary`, or an emptied temporary folder
+/// and a fresh record.
+fn restore_or_reset(
+    run: &Run,
+    o: &McOptions,
+    resume: Option<McProgress>,
+    id: &Identity,
+    summary: &mut McSummary,
+) -> Result<McProgress, AppError> {
+    let work = &run.folder.work;
+    let fresh = || McProgress {
+        study_hash: run.study_hash.clone(),
+        method: id[1].1.clone(),
+        cases: Vec::new(),
+    };
+    let Some(p) = resume else {
+        super::run_dir::reset(work)?;
+        return Ok(fresh());
+    };
+    let n = run.study.errors.samples;
+    match restore(work, &p, &run.study.errors, n, run.nominal.std) {
+        Ok(cases) => {
+            summary.cases = cases;
+            Ok(p)
+        }
+        Err(why) if o.force => {
+            if o.progress {
+                eprintln!("--resume: {why}; starting afresh (--force)");
+            }
+            super::run_dir::reset(work)?;
+            Ok(fresh())
+        }
+        Err(why) => Err(AppError::BadInput(format!(
+            "--resume: the interrupted run in {} cannot be continued: {why}. Add --force to \
+             start afresh",
+            work.display()
+        ))),
+    }
+}
+
+/// What the σ cases of one run share.
+struct Cases<'a> {
+    run: &'a Run,
+    sur: &'a AffineSurrogate<'a>,
+    o: &'a McOptions,
+    bars: &'a Bars,
+    t0: Instant,
+}
+
+/// An open file of the running Monte Carlo, appended to case by case.
+struct Running {
+    path: PathBuf,
+    w: std::io::BufWriter<std::fs::File>,
+}
+
+impl Running {
+    /// Opens `name` in `work`: created when `fresh`, else appended to.
+    fn open(work: &Path, name: &str, fresh: bool) -> Result<Self, AppError> {
+        let path = work.join(name);
+        let f = if fresh {
+            std::fs::File::create(&path)
+        } else {
+            std::fs::OpenOptions::new().append(true).open(&path)
+        };
+        let w = f
+            .map(std::io::BufWriter::new)
+            .map_err(super::io_fail(&path))?;
+        Ok(Running { path, w })
+    }
+
+    /// Writes `rows`, flushes them to disk and returns the file's length [B].
+    fn append(
+        &mut self,
+        rows: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    ) -> Result<u64, AppError> {
+        rows(&mut self.w)
+            .and_then(|()| self.w.flush())
+            .and_then(|()| self.w.get_ref().sync_data())
+            .and_then(|()| self.w.get_ref().metadata())
+            .map(|m| m.len())
+            .map_err(super::io_fail(&self.path))
+    }
+}
+
+impl Cases<'_> {
+    /// Runs the σ cases not yet in `prog`; after each, its rows are on disk before the record
+    /// says it finished.
+    fn run_cases(&self, summary: &mut McSummary, prog: &mut McProgress) -> Result<(), AppError> {
+        let (study, work) = (&self.run.study, &self.run.folder.work);
+        let n = study.errors.samples;
+        let fresh = prog.cases.is_empty();
+        let mut samples_w = Running::open(work, SAMPLES_RUNNING, fresh)?;
+        let mut exact_w = Running::open(work, EXACT_RUNNING, fresh)?;
+        if fresh {
+            samples_w.append(|w| writeln!(w, "{SAMPLES_HEADER}"))?;
+        }
+        for &sigma in &study.errors.sigma_mm[prog.cases.len()..] {
+            self.bars.start(&format!("σ = {sigma} mm"), n);
+            let case = run_case(self.sur, &study.errors, sigma, n, self.o.method, self.bars);
+            self.bars.finish();
+            check_case(&case)?;
+            summary.cases.push(summarize(&case, self.run.nominal.std));
+            let samples_bytes = samples_w.append(|w| write_sample_rows(w, &case))?;
+            let exact_bytes = exact_w.append(|w| write_exact_rows(w, &case))?;
+            prog.cases.push(ProgressCase {
+                sigma_mm: sigma,
+                elapsed_s: case.elapsed_s,
+                samples_bytes,
+                exact_bytes,
+            });
+            summary.elapsed_s = self.t0.elapsed().as_secs_f64();
+            super::write_json(&work.join(SUMMARY_RUNNING), summary)?;
+            let p = work.join(PROGRESS);
+            let text = serde_json::to_string_pretty(prog).expect("progress serialises");
+            write_atomic(&p, text.as_bytes()).map_err(super::io_fail(&p))?;
+        }
+        Ok(())
+    }
+
+    /// The rare-event estimates of every case (`--rare-events`).
+    fn rare_events(&self, n_is: usize, summary: &mut McSummary) {
+        let study = &self.run.study;
+        let l = &study.limits;
+        let events = StudyEvents::new(
+            self.sur,
+            l.max_force_n,
+            l.min_force_n,
+            l.indicators == crate::study::JudgedIndicators::Filtered,
+        );
+        self.bars.start("rare events", summary.cases.len());
+        for c in &mut summary.cases {
+            c.rare = Some(events.case(c.sigma_mm * 1e-3, n_is, study.errors.seed));
+            self.bars.inc(1);
+        }
+        self.bars.finish();
+        summary.header.units.extend(rare_units());
+    }
+
+    /// Writes the section files, inputs.csv and summary.json and moves them in, summary.json
+    /// last.
+    fn finish(&self, summary: &McSummary) -> Result<(), AppError> {
+        let (study, sim, work) = (&self.run.study, &self.run.sim, &self.run.folder.work);
+        write_section_files(work, sim, self.sur)?;
+        write_examples(work, sim, self.sur, &study.errors, &study.errors.sigma_mm)?;
+        if self.o.inputs {
+            let p = work.join(INPUTS);
+            let tmp = crate::report::files::partial_name(&p);
+            let n = study.errors.samples;
+            std::fs::File::create(&tmp)
+                .map(std::io::BufWriter::new)
+                .and_then(|mut w| {
+                    write_inputs_csv(&mut w, self.sur, &study.errors, &study.errors.sigma_mm, n)?;
+                    w.flush()
+                })
+                .and_then(|()| std::fs::rename(&tmp, &p))
+                .map_err(super::io_fail(&p))?;
+        }
+        let p = work.join(SAMPLES);
+        std::fs::rename(work.join(SAMPLES_RUNNING), &p).map_err(super::io_fail(&p))?;
+        remove_stale(work, &[SUMMARY_RUNNING, EXACT_RUNNING, PROGRESS])?;
+        super::write_json(&work.join(SUMMARY), summary)?;
+        self.run.folder.finish(
+            SUMMARY,
+            &[SAMPLES, INPUTS, SAMPLES_RUNNING, SUMMARY_RUNNING],
+        )
+    }
 }
 
 /// `ocrtol montecarlo`: runs, prints the summary (table or JSON), writes the report.

@@ -35,6 +35,17 @@ pub(crate) struct RunSpec {
     pub resume: bool,
     /// What else must match for a rerun to replace a finished result (e.g. the method).
     pub identity: Identity,
+    /// Keep the temporary folder when the run fails while it holds this file (what `--resume`
+    /// continues from).
+    pub keep: Option<&'static str>,
+}
+
+/// The identity of a run of the study with hash `study_hash` for `spec`: the study hash, then
+/// what `spec` adds.
+pub(crate) fn identity(study_hash: &str, spec: &RunSpec) -> Identity {
+    let mut identity: Identity = vec![("study_hash", study_hash.into())];
+    identity.extend(spec.identity.iter().cloned());
+    identity
 }
 
 /// The study with `--samples` applied and the memory it needs checked.
@@ -58,16 +69,17 @@ pub(crate) fn take_folder(
 ) -> Result<(RunDir, String), AppError> {
     let dir = spec.out.clone().unwrap_or_else(|| default_out(study));
     let hash = study_hash(study, sim);
-    let mut identity: Identity = vec![("study_hash", hash.clone().into())];
-    identity.extend(spec.identity.iter().cloned());
-    let rd = run_dir::take(
+    let mut rd = run_dir::take(
         &dir,
         spec.command,
         spec.result,
-        &identity,
+        &identity(&hash, spec),
         spec.force,
         spec.resume,
     )?;
+    if let Some(f) = spec.keep {
+        rd = rd.keep_when_holding(f);
+    }
     if !spec.resume {
         write_resolved_study(&rd.work, study, sim)?;
     }

@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::run::{RunSpec, prepare, take_folder};
+use super::tolerance::TOL_BYTES_PER_SAMPLE;
 use super::{AppError, io_fail};
 use crate::layout;
 use crate::report::files::write_atomic;
@@ -31,22 +33,24 @@ pub struct SpansOptions {
 /// (last: a folder holds a finished run exactly when it holds spans.json).
 pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), AppError> {
     let t0 = Instant::now();
-    let study = super::with_samples(study, o.samples)?;
-    // Layouts run in parallel, one per worker thread, each with its own samples.
-    super::run_dir::check_memory(
-        "this span study",
-        super::run_dir::samples_key(o.samples),
-        study.errors.samples,
-        super::tolerance::TOL_BYTES_PER_SAMPLE.saturating_mul(rayon::current_num_threads() as u64),
-    )?;
+    let spec = RunSpec {
+        command: "spans",
+        result: SPANS,
+        what: "this span study",
+        // layouts run in parallel, one per worker thread, each with its own samples
+        bytes_per_sample: TOL_BYTES_PER_SAMPLE.saturating_mul(rayon::current_num_threads() as u64),
+        samples: o.samples,
+        out: o.out.clone(),
+        force: o.force,
+        resume: false,
+        keep: None,
+        identity: Vec::new(),
+    };
+    let study = prepare(study, &spec)?;
     // the layouts' keys up front (their models are built by the run itself)
     layout::check_keys(&study)?;
-    let dir = o.out.clone().unwrap_or_else(|| super::default_out(&study));
-    let study_hash = super::study_hash(&study, None);
-    let identity: super::run_dir::Identity = vec![("study_hash", study_hash.clone().into())];
-    let rd = super::run_dir::take(&dir, "spans", SPANS, &identity, o.force, false)?;
-    super::write_resolved_study(&rd.work, &study, None)?;
-
+    let (rd, study_hash) = take_folder(&study, None, &spec)?;
+    let dir = rd.dir.clone();
     let bars = super::bars::Bars::new(o.progress);
     let r = layout::run(&study, &bars)?;
     let phase = |n: &str| bars.seconds(n);

@@ -48,6 +48,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
         out: o.out.clone(),
         force: o.force,
         resume: false,
+        keep: None,
         identity: vec![(
             "method",
             serde_json::to_value(o.method).expect("method serialises"),

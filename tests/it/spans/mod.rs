@@ -1,3 +1,4 @@
 //! spans
 mod layout_rule_paper_section;
 mod optimiser_known_minimum;
+mod tight_loss_limit;

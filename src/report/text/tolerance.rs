@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use super::count;
 use crate::results::tolerance::ToleranceFile;
+use crate::tolerance::Design;
 use crate::tolerance::search_method::SEARCH_TOL;
 
 /// A probability for the table: four decimals, or three significant digits below 1e-3 (an
@@ -56,6 +57,14 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
             l.is_samples
         );
     }
+    criteria_rows(r, &mut t);
+    fit_lines(r, &mut t);
+    run_lines(f, &mut t);
+    t
+}
+
+/// The table of the criteria just below σ*, with the confirmation's estimates.
+fn criteria_rows(r: &Design, t: &mut String) {
     let _ = writeln!(
         t,
         "{:<62} {:>8} {:>10} {:>10} {:>12} {:>12} {:>12}",
@@ -95,6 +104,10 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
             confirmed(i)
         );
     }
+}
+
+/// One line per fit of the curves.
+fn fit_lines(r: &Design, t: &mut String) {
     if let Some(f) = &r.fits {
         for c in &f.criteria {
             match (&c.fit, c.fitted_sigma.map(|v| v * 1e3)) {
@@ -132,6 +145,11 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
             );
         }
     }
+}
+
+/// The confirmation, the method's work and the time by phase.
+fn run_lines(f: &ToleranceFile, t: &mut String) {
+    let r = &f.design;
     if let Some(c) = &r.confirmation {
         let _ = writeln!(
             t,
@@ -165,5 +183,4 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
         .map(|p| format!("{} {:.1} s", p.phase, p.seconds))
         .collect();
     let _ = writeln!(t, "time by phase: {}", phases.join(", "));
-    t
 }

@@ -1,10 +1,24 @@
 //! Millimetres at the edge: serde adapters that write a length held in metres as millimetres
 //! (a field `sigma_star: f64` [m] with `#[serde(rename = "sigma_star_mm", with = "mm")]`) and
 //! read it back. Everything inside the crate is SI; result files and tables are in mm.
+//! Reading gives back the metres whose mm are the number read (a plain `× 1e-3` is off by an
+//! ulp for about one value in ten), so a file read and written again is the same file.
+
+/// The length [m] whose mm (`m × 1e3`, as written) are exactly `mm`, where one lies within an
+/// ulp of `mm / 1e3`; else the nearest to it.
+fn metres(mm: f64) -> f64 {
+    let m = mm / 1e3;
+    [m, m.next_up(), m.next_down()]
+        .into_iter()
+        .find(|c| c * 1e3 == mm)
+        .unwrap_or(m)
+}
 
 /// A length [m] written and read as mm.
 pub mod mm {
     use serde::{Deserialize, Deserializer, Serializer};
+
+    use super::metres;
 
     /// Writes `v` [m] as mm.
     pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
@@ -13,13 +27,15 @@ pub mod mm {
 
     /// Reads mm as metres.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(f64::deserialize(d)? * 1e-3)
+        Ok(metres(f64::deserialize(d)?))
     }
 }
 
 /// An optional length [m] written and read as mm (null when absent).
 pub mod mm_opt {
     use serde::{Deserialize, Deserializer, Serializer};
+
+    use super::metres;
 
     /// Writes `v` [m] as mm, or null.
     pub fn serialize<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
@@ -31,6 +47,27 @@ pub mod mm_opt {
 
     /// Reads mm (or null) as metres.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.map(|v| v * 1e-3))
+        Ok(Option::<f64>::deserialize(d)?.map(metres))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every length written as mm reads back as metres that write the same mm.
+    #[test]
+    fn mm_read_and_written_again_is_the_same_number() {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..100_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let m = (s >> 11) as f64 / (1u64 << 53) as f64 * 0.05;
+            let written = m * 1e3;
+            let back = super::metres(written);
+            assert_eq!(back * 1e3, written, "{m} m");
+            assert!((back - m).abs() <= f64::EPSILON * m, "{m} m read as {back}");
+        }
+        assert_eq!(super::metres(0.0), 0.0);
+        assert_eq!(super::metres(3.0), 0.003);
     }
 }

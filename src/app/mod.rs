@@ -22,7 +22,6 @@ use serde::Serialize;
 pub(crate) use self::bars::progress_bar;
 use crate::report::figures;
 use crate::report::files::{ensure_writable_dir, write_atomic};
-pub(crate) use crate::report::text::count;
 pub(crate) use crate::results::{INDICATOR_UNITS, Units, finite, offset_mm, units};
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, SimError, Simulator};

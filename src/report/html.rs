@@ -39,6 +39,25 @@ pub fn exact_cell(src: &str, key: &str, v: f64) -> String {
     )
 }
 
+/// A number inside a sentence or a cell, with its source, printed with `decimals` decimals.
+pub(crate) fn num_span(src: &str, key: &str, v: f64, decimals: usize) -> String {
+    format!(
+        "<span data-src=\"{}\" data-key=\"{}\">{v:.decimals$}</span>",
+        esc(src),
+        esc(key)
+    )
+}
+
+/// A number inside a sentence, with its source, in scientific notation with 3 significant
+/// digits.
+pub(crate) fn sci_span(src: &str, key: &str, v: f64) -> String {
+    format!(
+        "<span data-src=\"{}\" data-key=\"{}\">{v:.2e}</span>",
+        esc(src),
+        esc(key)
+    )
+}
+
 /// One figure with its caption.
 pub struct Figure {
     /// File name of the SVG in the folder.

@@ -1,10 +1,13 @@
-//! Output files: CSV time series, SVG figures (plotters), JSON summaries, and the report page.
-//! Files are written to a temporary name and renamed when complete.
+//! Output files: CSV time series, SVG figures (plotters), JSON summaries, and the report page
+//! of a results folder (read back typed). Files are written to a temporary name and renamed
+//! when complete.
 
 pub mod figures;
 pub mod files;
 pub mod html;
-pub mod inputs;
+pub(crate) mod inputs;
+pub(crate) mod page;
 pub mod rare_figure;
 pub(crate) mod style;
+pub(crate) mod table;
 pub mod text;

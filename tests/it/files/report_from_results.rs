@@ -7,7 +7,15 @@
 //! file at the printed precision (half a unit of the last printed digit); (c) a folder with a
 //! missing or corrupt file → exit code 2 naming the file, and nothing written.
 
-use crate::common::{run, tmpdir};
+use std::path::Path;
+
+use ocrtol::results::montecarlo::McSummary;
+use ocrtol::results::spans::SpansReport;
+use ocrtol::results::tolerance::ToleranceFile;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::common::{PAPER_STUDY, run, tmpdir};
 
 /// Title and axis descriptions every figure must show.
 const EXPECTED: &[(&str, &[&str])] = &[
@@ -253,8 +261,9 @@ fn report_figures_numbers_and_bad_folders() {
 /// Source: issue 9, "Verification" (spans results).
 /// Setup: `ocrtol spans` on a two-layout study (7.5 and 8 m spans at 130 km/h, 400 samples, no
 /// optimisation) writes spans.json and calls the report.
-/// Goal: the span table's numbers equal spans.json's at the printed precision, and the span
-/// figure parses with its title and axis labels.
+/// Goal: the span table's numbers equal spans.json's at the printed precision, the span
+/// figure parses with its title and axis labels, and spans.json read as `SpansReport` (what
+/// the report reads) and written again is the same JSON.
 #[test]
 fn span_report_numbers_and_figure() {
     let d = tmpdir("report-spans");
@@ -291,6 +300,7 @@ fn span_report_numbers_and_figure() {
     }
     // 2 layouts × (span, speed, supports, section, std, max, σ*, T)
     assert!(checked >= 16, "{checked}");
+    read_back_as_written::<SpansReport>(&out.join("spans.json"));
     let svg = std::fs::read_to_string(out.join("spans_length.svg")).unwrap();
     let doc = roxmltree::Document::parse(&svg).unwrap();
     let t = texts(&doc);
@@ -302,5 +312,74 @@ fn span_report_numbers_and_figure() {
     ] {
         assert!(t.contains(m), "{m:?} not in {t}");
     }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// The first JSON pointer where `a` and `b` differ, with both values.
+fn first_difference(a: &serde_json::Value, b: &serde_json::Value, at: &str) -> Option<String> {
+    use serde_json::Value::{Array, Object};
+    match (a, b) {
+        (Object(x), Object(y)) => {
+            x.keys()
+                .chain(y.keys())
+                .find_map(|k| match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => first_difference(u, v, &format!("{at}/{k}")),
+                    (u, v) => Some(format!("{at}/{k}: {u:?} vs {v:?}")),
+                })
+        }
+        (Array(x), Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (u, v))| first_difference(u, v, &format!("{at}/{i}"))),
+        _ => (a != b).then(|| format!("{at}: {a} vs {b}")),
+    }
+}
+
+/// `path` read as `T` and written again is the JSON the file holds: every field of the file is
+/// a field of `T`, with the same value.
+fn read_back_as_written<T: Serialize + DeserializeOwned>(path: &Path) {
+    let bytes = std::fs::read(path).unwrap();
+    let file: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+    let typed: T =
+        serde_json::from_slice(&bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let again = serde_json::to_value(&typed).unwrap();
+    assert!(
+        again == file,
+        "{}: read typed and written again differs at {}",
+        path.display(),
+        first_difference(&file, &again, "").unwrap_or_default()
+    );
+}
+
+/// Source: issue 19, item 4 (the report reads the result files typed, so a renamed field is a
+/// compile error, not a missing number).
+/// Setup: `tolerance` (300 samples of the paper study) and `montecarlo --rare-events` (20
+/// samples per σ) into one folder; each ends by writing the report.
+/// Goal: tolerance.json read as `ToleranceFile` and summary.json as `McSummary` (the types the
+/// report reads), written again, are the same JSON: the types and the files agree field by
+/// field, lengths in mm read as metres and written back included; the report of the folder is
+/// written.
+#[test]
+fn typed_results_read_back_as_written() {
+    let d = tmpdir("report-typed");
+    let o = d.to_str().unwrap();
+    let (c, _, e) = run(&["tolerance", PAPER_STUDY, "--samples", "300", "--out", o]);
+    assert_eq!(c, 0, "{e}");
+    let (c, _, e) = run(&[
+        "montecarlo",
+        PAPER_STUDY,
+        "--samples",
+        "20",
+        "--rare-events",
+        "--out",
+        o,
+    ]);
+    assert_eq!(c, 0, "{e}");
+    read_back_as_written::<ToleranceFile>(&d.join("tolerance.json"));
+    read_back_as_written::<McSummary>(&d.join("summary.json"));
+    let html = std::fs::read_to_string(d.join("report.html")).unwrap();
+    assert!(html.contains("data-key=\"/sigma_star_mm\""));
+    assert!(html.contains("data-key=\"/cases/0/p_loss\""));
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -19,7 +19,6 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::report::files::write_atomic;
-pub(crate) use crate::report::text::count;
 pub(crate) use crate::results::{INDICATOR_UNITS, finite, offset_mm, units};
 use crate::sim::{SimError, Simulator};
 use crate::study::{Study, StudyError};

@@ -298,83 +298,20 @@ fn refine(
 ) -> Result<(Optimum, Vec<Candidate>), SimError> {
     let p = o.parameter.as_str();
     let cost = |r: &Row| r.outcome.cost(o.objective);
-    // the best grid point in the range: smallest cost, then smallest value, then first
-    let grid_best = (0..layouts.len())
-        .filter(|&i| layouts[i].case.is_grid())
-        .filter(|&i| {
-            let x = layouts[i].case.get(p).unwrap_or(f64::NAN);
-            x >= range.0 && x <= range.1
-        })
-        .min_by(|&a, &b| {
-            cost(&layouts[a])
-                .total_cmp(&cost(&layouts[b]))
-                .then(
-                    layouts[a]
-                        .case
-                        .get(p)
-                        .unwrap_or(0.0)
-                        .total_cmp(&layouts[b].case.get(p).unwrap_or(0.0)),
-                )
-                .then(a.cmp(&b))
-        })
-        .expect("plan checked the range holds a grid value");
+    let grid_best = best_grid_point(layouts, p, range, &cost);
     let best_case = layouts[grid_best].case.clone();
-    // its grid line: the layouts that differ from it only in the parameter
-    let mut line: Vec<(f64, f64)> = Vec::new();
-    for r in layouts.iter().filter(|r| r.case.is_grid()) {
-        if same_line(&r.case, &best_case, p) {
-            let x = r.case.get(p).unwrap_or(f64::NAN);
-            if !line.iter().any(|q| q.0 == x) {
-                line.push((x, cost(r)));
-            }
-        }
-    }
+    let line = grid_line(layouts, &best_case, p, &cost);
     let (_, lo, hi) = bracket(&line, range).expect("the best point lies in the range");
     let bx = best_case.get(p).unwrap_or(f64::NAN);
     // a bracket needs a worse grid neighbour on both sides, inside the range or not (a
     // neighbour beyond the range still encloses the minimum; the search is clipped to the range)
     let no_bracket = line.iter().all(|q| q.0 >= bx) || line.iter().all(|q| q.0 <= bx);
-    // the objective still improves towards an end: no neighbour there, or the neighbour beyond
-    // the range is better than the best point inside it
-    let bc = cost(&layouts[grid_best]);
-    let beyond_better = line
-        .iter()
-        .filter(|q| q.0 < range.0 || q.0 > range.1)
-        .filter(|q| {
-            // only the nearest neighbour on its side
-            let side = |x: f64| (x - bx).signum();
-            !line
-                .iter()
-                .any(|o| side(o.0) == side(q.0) && (o.0 - bx).abs() < (q.0 - bx).abs())
-        })
-        .any(|q| q.1 < bc);
-    let at_grid_edge = no_bracket || beyond_better;
+    let at_grid_edge = no_bracket || better_beyond(&line, bx, cost(&layouts[grid_best]), range);
     let fixed_counts = (p == "span_m").then(|| {
         let l = &layouts[grid_best].layout;
         (l.regular_spans, l.window_spans)
     });
-    let mut template = best_case.clone();
-    template.fixed_counts = fixed_counts;
-    template.origin = "spans.optimise".into();
-
-    // the grid points inside the range are the candidates of the grid search
-    let mut candidates: Vec<Candidate> = layouts
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| {
-            r.case.is_grid() && r.case.get(p).is_some_and(|x| x >= range.0 && x <= range.1)
-        })
-        .enumerate()
-        .map(|(k, (i, r))| Candidate {
-            order: k,
-            source: Source::Grid,
-            layout_index: Some(i),
-            value: r.case.get(p).unwrap_or(f64::NAN),
-            cost: cost(r),
-            row: r.clone(),
-        })
-        .collect();
-
+    let mut candidates = grid_candidates(layouts, p, range, &cost);
     let mut best = (layouts[grid_best].clone(), Source::Grid, bx);
     // At an end of its grid line the best point has no worse grid neighbour on one side, so
     // no bracket encloses a minimum: the minimiser would only creep towards that end (8
@@ -382,53 +319,18 @@ fn refine(
     let (evaluations, termination) = if no_bracket {
         (0, Some(GRID_EDGE_NOTE.to_string()))
     } else if lo < hi {
-        progress.start("refinement", o.max_evaluations);
-        // an evaluation whose study equals a grid point's (the best grid point itself, with its
-        // own counts) reuses that grid point's outcome
-        let mut known: HashMap<String, Outcome> = HashMap::new();
-        for r in layouts.iter().filter(|r| same_line(&r.case, &best_case, p)) {
-            let mut c = r.case.clone();
-            c.fixed_counts = fixed_counts;
-            if let Ok((s, _)) = layout_study(base, spans, &c) {
-                known
-                    .entry(s.to_toml())
-                    .or_insert_with(|| r.outcome.clone());
-            }
-        }
-        let rows: std::sync::Mutex<Vec<Result<Row, SimError>>> = std::sync::Mutex::new(Vec::new());
-        let f = |x: f64| -> f64 {
-            let case = template.with(p, x);
-            let r = layout_study(base, spans, &case)
-                .map_err(SimError::from)
-                .and_then(|(s, layout)| {
-                    let outcome = match known.get(&s.to_toml()) {
-                        Some(o) => o.clone(),
-                        None => evaluate_with(&s, parts).map_err(|e| SimError::Layout {
-                            layout: case.describe(),
-                            source: Box::new(e),
-                        })?,
-                    };
-                    Ok(Row {
-                        case,
-                        layout,
-                        outcome,
-                    })
-                });
-            let c = r
-                .as_ref()
-                .map_or(f64::INFINITY, |r| r.outcome.cost(o.objective));
-            rows.lock().expect("rows").push(r);
-            progress.inc(1);
-            c
+        let search = Refinement {
+            base,
+            spans,
+            o,
+            layouts,
+            parts,
+            best_case: &best_case,
+            fixed_counts,
         };
-        let m = minimise_from(&f, lo, hi, bx, o.method, o.tolerance, o.max_evaluations).map_err(
-            |e| SimError::Numerical(format!("spans.optimise: argmin's minimiser failed: {e}")),
-        )?;
-        progress.finish();
-        let rows = rows.into_inner().expect("rows");
+        let (rows, termination) = search.run((lo, hi), bx, progress)?;
         let n = rows.len();
         for r in rows {
-            let r = r?;
             let c = cost(&r);
             let x = r.case.get(p).unwrap_or(f64::NAN);
             if c < cost(&best.0) {
@@ -443,7 +345,7 @@ fn refine(
                 row: r,
             });
         }
-        (n, Some(m.termination))
+        (n, Some(termination))
     } else {
         (0, None)
     };
@@ -467,4 +369,175 @@ fn refine(
         },
         candidates,
     ))
+}
+
+/// The best grid point in the range: smallest cost, then smallest value, then first.
+fn best_grid_point(
+    layouts: &[Row],
+    p: &str,
+    range: (f64, f64),
+    cost: &dyn Fn(&Row) -> f64,
+) -> usize {
+    (0..layouts.len())
+        .filter(|&i| layouts[i].case.is_grid())
+        .filter(|&i| {
+            let x = layouts[i].case.get(p).unwrap_or(f64::NAN);
+            x >= range.0 && x <= range.1
+        })
+        .min_by(|&a, &b| {
+            cost(&layouts[a])
+                .total_cmp(&cost(&layouts[b]))
+                .then(
+                    layouts[a]
+                        .case
+                        .get(p)
+                        .unwrap_or(0.0)
+                        .total_cmp(&layouts[b].case.get(p).unwrap_or(0.0)),
+                )
+                .then(a.cmp(&b))
+        })
+        .expect("plan checked the range holds a grid value")
+}
+
+/// The grid line of `best`: (value, cost) of the grid layouts that differ from it only in the
+/// parameter `p`, each value once.
+fn grid_line(layouts: &[Row], best: &Case, p: &str, cost: &dyn Fn(&Row) -> f64) -> Vec<(f64, f64)> {
+    let mut line: Vec<(f64, f64)> = Vec::new();
+    for r in layouts.iter().filter(|r| r.case.is_grid()) {
+        if same_line(&r.case, best, p) {
+            let x = r.case.get(p).unwrap_or(f64::NAN);
+            if !line.iter().any(|q| q.0 == x) {
+                line.push((x, cost(r)));
+            }
+        }
+    }
+    line
+}
+
+/// Whether the objective still improves towards an end: the nearest neighbour beyond the range
+/// on one side is better than the best point `bx` (cost `bc`) inside it.
+fn better_beyond(line: &[(f64, f64)], bx: f64, bc: f64, range: (f64, f64)) -> bool {
+    let side = |x: f64| (x - bx).signum();
+    line.iter()
+        .filter(|q| q.0 < range.0 || q.0 > range.1)
+        .filter(|q| {
+            !line
+                .iter()
+                .any(|o| side(o.0) == side(q.0) && (o.0 - bx).abs() < (q.0 - bx).abs())
+        })
+        .any(|q| q.1 < bc)
+}
+
+/// The grid points inside the range: the candidates of the grid search.
+fn grid_candidates(
+    layouts: &[Row],
+    p: &str,
+    range: (f64, f64),
+    cost: &dyn Fn(&Row) -> f64,
+) -> Vec<Candidate> {
+    layouts
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| {
+            r.case.is_grid() && r.case.get(p).is_some_and(|x| x >= range.0 && x <= range.1)
+        })
+        .enumerate()
+        .map(|(k, (i, r))| Candidate {
+            order: k,
+            source: Source::Grid,
+            layout_index: Some(i),
+            value: r.case.get(p).unwrap_or(f64::NAN),
+            cost: cost(r),
+            row: r.clone(),
+        })
+        .collect()
+}
+
+/// The refinement's search along the best grid point's line.
+struct Refinement<'a> {
+    base: &'a Study,
+    spans: &'a SpansSettings,
+    o: &'a OptimiseSettings,
+    layouts: &'a [Row],
+    parts: &'a SharedParts,
+    best_case: &'a Case,
+    fixed_counts: Option<(usize, usize)>,
+}
+
+impl Refinement<'_> {
+    /// The outcomes of the grid layouts on the line, by resolved study: an evaluation whose
+    /// study equals a grid point's (the best grid point itself, with its own counts) reuses it.
+    fn known(&self) -> HashMap<String, Outcome> {
+        let p = self.o.parameter.as_str();
+        let mut known: HashMap<String, Outcome> = HashMap::new();
+        for r in self
+            .layouts
+            .iter()
+            .filter(|r| same_line(&r.case, self.best_case, p))
+        {
+            let mut c = r.case.clone();
+            c.fixed_counts = self.fixed_counts;
+            if let Ok((s, _)) = layout_study(self.base, self.spans, &c) {
+                known
+                    .entry(s.to_toml())
+                    .or_insert_with(|| r.outcome.clone());
+            }
+        }
+        known
+    }
+
+    /// The layout of the template case at value `x` of the parameter, evaluated (or known).
+    fn row(
+        &self,
+        template: &Case,
+        x: f64,
+        known: &HashMap<String, Outcome>,
+    ) -> Result<Row, SimError> {
+        let case = template.with(self.o.parameter.as_str(), x);
+        let (s, layout) = layout_study(self.base, self.spans, &case)?;
+        let outcome = match known.get(&s.to_toml()) {
+            Some(o) => o.clone(),
+            None => evaluate_with(&s, self.parts).map_err(|e| SimError::Layout {
+                layout: case.describe(),
+                source: Box::new(e),
+            })?,
+        };
+        Ok(Row {
+            case,
+            layout,
+            outcome,
+        })
+    }
+
+    /// argmin's minimiser on (lo, hi) from `bx`: every evaluated row in order, and why it
+    /// stopped.
+    fn run(
+        &self,
+        (lo, hi): (f64, f64),
+        bx: f64,
+        progress: &dyn Observe,
+    ) -> Result<(Vec<Row>, String), SimError> {
+        let o = self.o;
+        let mut template = self.best_case.clone();
+        template.fixed_counts = self.fixed_counts;
+        template.origin = "spans.optimise".into();
+        let known = self.known();
+        progress.start("refinement", o.max_evaluations);
+        let rows: std::sync::Mutex<Vec<Result<Row, SimError>>> = std::sync::Mutex::new(Vec::new());
+        let f = |x: f64| -> f64 {
+            let r = self.row(&template, x, &known);
+            let c = r
+                .as_ref()
+                .map_or(f64::INFINITY, |r| r.outcome.cost(o.objective));
+            rows.lock().expect("rows").push(r);
+            progress.inc(1);
+            c
+        };
+        let m = minimise_from(&f, lo, hi, bx, o.method, o.tolerance, o.max_evaluations).map_err(
+            |e| SimError::Numerical(format!("spans.optimise: argmin's minimiser failed: {e}")),
+        )?;
+        progress.finish();
+        let rows = rows.into_inner().expect("rows");
+        Ok((rows.into_iter().collect::<Result<_, _>>()?, m.termination))
+    }
 }

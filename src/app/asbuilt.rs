@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::read_offsets_file;
+use super::run::{RunSpec, take_folder};
 use super::{AppError, io_fail, offset_mm};
 use crate::plan::{
     self, AGREE_N, Contribution, Margins, PlanOutcome, PlanSettings, SectionLimits, SolverReport,
@@ -84,13 +85,19 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
             if dir.is_dir() {
                 super::run_dir::check_record(dir, "asbuilt", &study_hash, o.force)?;
             }
-            let identity: super::run_dir::Identity = vec![
-                ("study_hash", study_hash.clone().into()),
-                ("survey_hash", survey_hash.clone().into()),
-            ];
-            Some(super::run_dir::take(
-                dir, "asbuilt", VERDICT, &identity, o.force, false,
-            )?)
+            let spec = RunSpec {
+                command: "asbuilt",
+                result: VERDICT,
+                what: "this as-built check",
+                bytes_per_sample: 0,
+                samples: None,
+                out: Some(dir.clone()),
+                force: o.force,
+                resume: false,
+                identity: vec![("survey_hash", survey_hash.clone().into())],
+                keep: None,
+            };
+            Some(take_folder(study, Some(&sim), &spec)?.0)
         }
         None => None,
     };
@@ -269,7 +276,6 @@ fn write_results(
     corrected_force: Option<&[f64]>,
     r: &AsbuiltReport,
 ) -> Result<(), AppError> {
-    super::write_resolved_study(dir, study, Some(sim))?;
     let x: Vec<f64> = (0..=sim.steps).map(|n| sim.position(n)).collect();
     let limits = SectionLimits::from_study(&study.limits);
     // short labels: the legend is one row (the title says raw or filtered)

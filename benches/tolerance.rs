@@ -7,7 +7,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
-use ocrtol::tolerance::{Criteria, Resolve, Silent, compute_thresholds, exact_sigma_star};
+use ocrtol::progress::Silent;
+use ocrtol::tolerance::{Criteria, Resolve, compute_thresholds, exact_sigma_star};
 
 fn bench(c: &mut Criterion) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
@@ -25,7 +26,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("affine thresholds of 1000 samples", |b| {
         b.iter(|| {
-            compute_thresholds(&sur, &criteria, &errors, 1000, &|_| {})
+            compute_thresholds(&sur, &criteria, &errors, 1000, &Silent)
                 .samples
                 .len()
         })

@@ -4,10 +4,10 @@
 //! (thresholds, direct resolution of the 131 samples that leave the affine range, σ*).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use ocrtol::progress::Silent;
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::AffineSurrogate;
-use ocrtol::progress::Silent;
 use ocrtol::tolerance::{Criteria, Resolve, compute_thresholds, exact_sigma_star};
 
 fn bench(c: &mut Criterion) {

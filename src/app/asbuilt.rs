@@ -116,7 +116,12 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
         (None, None)
     };
     let mut report = AsbuiltReport {
-        header: super::run::header(study, &study_hash, None, asbuilt_units()),
+        header: super::run::header(
+            study,
+            &study_hash,
+            Some(&super::model_hash(study, &sim)),
+            asbuilt_units(),
+        ),
         survey: o.survey.display().to_string(),
         survey_hash,
         verdict: judged(&v.checks),

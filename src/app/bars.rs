@@ -62,11 +62,11 @@ impl Bars {
 
     /// Total wall time of the finished phases named `phase` [s].
     pub(crate) fn seconds(&self, phase: &str) -> f64 {
+        // a fold from +0.0: an empty f64 `sum()` is -0.0, which spans.json would record
         self.phases()
             .iter()
             .filter(|p| p.phase == phase)
-            .map(|p| p.seconds)
-            .sum()
+            .fold(0.0, |a, p| a + p.seconds)
     }
 }
 

@@ -189,6 +189,108 @@ fn references(code: &str, root: &str) -> Vec<(usize, String)> {
     found
 }
 
+/// The character ranges of the inline modules (`mod name { … }`) of `b`.
+fn inline_modules(b: &[char]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for i in 0..b.len().saturating_sub(3) {
+        if b[i..i + 3] != ['m', 'o', 'd'] || (i > 0 && is_ident(b[i - 1])) || is_ident(b[i + 3]) {
+            continue;
+        }
+        let mut j = i + 3;
+        while b.get(j).is_some_and(|c| c.is_whitespace() || is_ident(*c)) {
+            j += 1;
+        }
+        if b.get(j) != Some(&'{') {
+            continue;
+        }
+        let (mut depth, mut k) = (0, j);
+        while k < b.len() {
+            match b[k] {
+                '{' => depth += 1,
+                '}' => depth -= 1,
+                _ => {}
+            }
+            if depth == 0 {
+                break;
+            }
+            k += 1;
+        }
+        out.push((j, k));
+    }
+    out
+}
+
+/// The top-level modules named by `super::…::<x>` paths of `code` whose supers reach the crate
+/// root from a file `depth` modules deep (`src/m.rs` and `src/m/mod.rs` are 1 deep, so one
+/// `super` there is the crate root; each enclosing inline `mod … { }` adds one), with their
+/// lines.
+fn super_references(code: &str, depth: usize) -> Vec<(usize, String)> {
+    let b: Vec<char> = code.chars().collect();
+    let inline = inline_modules(&b);
+    let line_of = |i: usize| 1 + b[..i].iter().filter(|&&c| c == '\n').count();
+    let word_at = |i: usize, w: &str| {
+        let w: Vec<char> = w.chars().collect();
+        b.len() >= i + w.len()
+            && b[i..i + w.len()] == w[..]
+            && !b.get(i + w.len()).is_some_and(|&c| is_ident(c))
+    };
+    let skip_ws = |mut i: usize| {
+        while b.get(i).is_some_and(|c| c.is_whitespace()) {
+            i += 1;
+        }
+        i
+    };
+    let mut found = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        if !word_at(i, "super") || (i > 0 && is_ident(b[i - 1])) {
+            i += 1;
+            continue;
+        }
+        let (start, mut k, mut j) = (i, 0, i);
+        while word_at(j, "super") {
+            let c = skip_ws(j + 5);
+            if b.get(c) != Some(&':') || b.get(c + 1) != Some(&':') {
+                break;
+            }
+            k += 1;
+            j = skip_ws(c + 2);
+        }
+        let nested = inline
+            .iter()
+            .filter(|&&(a, z)| a < start && start < z)
+            .count();
+        if k >= depth + nested {
+            let n = b[j..].iter().take_while(|&&c| is_ident(c)).count();
+            if n > 0 {
+                found.push((line_of(start), b[j..j + n].iter().collect()));
+            }
+        }
+        i = j.max(i + 1);
+    }
+    found
+}
+
+/// The top-level modules named in serde's path attributes (`with = "crate::units::mm"`,
+/// `serialize_with`, `deserialize_with`), which are string literals to the scan above.
+fn attribute_references(text: &str) -> Vec<(usize, String)> {
+    let mut found = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        for key in ["with = \"crate::", "with=\"crate::"] {
+            let mut rest = line;
+            while let Some(i) = rest.find(key) {
+                let after = &rest[i + key.len()..];
+                let name: String = after.chars().take_while(|&c| is_ident(c)).collect();
+                if !name.is_empty() {
+                    found.push((n + 1, name));
+                }
+                rest = after;
+            }
+        }
+    }
+    found
+}
+
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     for e in entries {
@@ -230,7 +332,13 @@ fn scan() -> (BTreeSet<String>, Vec<Ref>) {
         let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
         let path_root = if from == "main" { "ocrtol" } else { "crate" };
         let file = p.strip_prefix(root).unwrap().display().to_string();
-        for (line, to) in references(&code_only(&text), path_root) {
+        let rel = p.strip_prefix(&src).unwrap();
+        let depth = rel.components().count() - usize::from(rel.ends_with("mod.rs"));
+        let code = code_only(&text);
+        let mut found = references(&code, path_root);
+        found.extend(super_references(&code, depth));
+        found.extend(attribute_references(&text));
+        for (line, to) in found {
             if to != from {
                 refs.push(Ref {
                     file: file.clone(),
@@ -361,6 +469,27 @@ fn f<'x>(s: &'x str) -> char {
     let expect = [(5, "a"), (6, "b"), (7, "c"), (9, "d"), (14, "f"), (15, "h")];
     let expect: Vec<(usize, String)> = expect.iter().map(|&(l, m)| (l, m.into())).collect();
     assert_eq!(found, expect);
+}
+
+/// The two blind spots a review found: `super::` paths that reach the crate root from a
+/// top-level file, and serde's path attributes, which are string literals.
+#[test]
+fn the_scan_reads_super_paths_to_the_root_and_serde_path_attributes() {
+    let src = "use super::app as _;\nuse super::sibling;\nfn f() { super::super::deep::x(); }\n";
+    let one_deep = super_references(&code_only(src), 1);
+    let want: Vec<(usize, String)> =
+        vec![(1, "app".into()), (2, "sibling".into()), (3, "deep".into())];
+    assert_eq!(one_deep, want);
+    // two modules deep, one `super` stays inside the module; two reach the root
+    assert_eq!(
+        super_references(&code_only(src), 2),
+        vec![(3, "deep".to_string())]
+    );
+    let attr = "#[serde(rename = \"x_mm\", with = \"crate::units::mm\")]\n#[serde(serialize_with=\"crate::app::f\")]\n";
+    assert_eq!(
+        attribute_references(attr),
+        vec![(1, "units".to_string()), (2, "app".to_string())]
+    );
 }
 
 /// Prints the module graph as a Mermaid block, for docs/architecture.md ("Module graph").

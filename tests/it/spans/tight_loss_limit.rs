@@ -6,7 +6,8 @@
 //! `ocrtol spans` and `ocrtol tolerance` with `--json`.
 //! Goal: both exit 0; spans' layout has the σ*, tolerance and active limit (`p_loss_max`) that
 //! tolerance reports, which judged contact loss by importance sampling (300 samples cannot
-//! certify 1e-4: no failure gives an upper bound of 1 %). Equal to the last bit: both run the
+//! certify 1e-4: no failure gives an upper bound of 1 %). Also: the study has no refinement, so
+//! spans.json records `refinement_s` as 0, not -0 (a regression of the same change). Equal to the last bit: both run the
 //! one engine (`tolerance::design`) on the same section, samples and seed.
 
 #[test]
@@ -50,5 +51,8 @@ fn spans_answers_a_tight_loss_limit_as_tolerance_does() {
     assert_eq!(l["sigma_star_mm"], tol["sigma_star_mm"]);
     assert_eq!(l["tolerance_mm"], tol["tolerance_mm"]);
     assert_eq!(l["active_limit"], tol["active_limit"]);
+    // regression (review of issue 19): without a refinement its time was written as -0.0 s
+    let r = spans["refinement_s"].as_f64().unwrap();
+    assert!(r == 0.0 && r.is_sign_positive(), "refinement_s = {r:?}");
     std::fs::remove_dir_all(&d).unwrap();
 }

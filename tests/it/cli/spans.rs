@@ -142,7 +142,11 @@ fn strip_times(v: &mut serde_json::Value) {
 fn one_and_two_threads_give_the_same_files() {
     let (d, study) = study_with(
         "threads",
-        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [8.5, 9.0, 9.5]\ncases = [{ speed_kmh = 110.0 }]\n\
+        // p_loss_max = 0.05: certifiable by 150 samples, so the layouts answer from the samples'
+        // counts; the importance-sampling path (a tight p_loss_max) is compared across thread
+        // counts in spans::tight_loss_limit
+        "[limits]\nstd_max_ratio = 0.3\np_loss_max = 0.05\n[spans]\nspan_m = [8.5, 9.0, 9.5]\n\
+         cases = [{ speed_kmh = 110.0 }]\n\
          optimise = { parameter = \"span_m\", objective = \"nominal-std\", max_evaluations = 2 }",
     );
     let mut files = Vec::new();

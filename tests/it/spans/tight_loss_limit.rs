@@ -3,7 +3,7 @@
 //! same study answered by importance sampling).
 //! Setup: studies/span-whatif.toml with `p_loss_max = 1e-4`, 300 samples and one layout (8 m,
 //! 130 km/h: the paper section, which is also the study's own section), run as a user runs it:
-//! `ocrtol spans` and `ocrtol tolerance` with `--json`.
+//! `ocrtol spans` (on one thread) and `ocrtol tolerance` (on all) with `--json`.
 //! Goal: both exit 0; spans' layout has the σ*, tolerance and active limit (`p_loss_max`) that
 //! tolerance reports, which judged contact loss by importance sampling (300 samples cannot
 //! certify 1e-4: no failure gives an upper bound of 1 %). Also: the study has no refinement, so
@@ -26,7 +26,9 @@ fn spans_answers_a_tight_loss_limit_as_tolerance_does() {
     let p = path.to_str().unwrap();
     let common = ["--samples", "300", "--json", "--no-report", "--out"];
     let out_s = d.join("spans");
-    let mut args = vec!["spans", p];
+    // spans on one thread, tolerance on all: the importance-sampling answer does not depend on
+    // the thread count either
+    let mut args = vec!["spans", p, "--threads", "1"];
     args.extend(common);
     args.push(out_s.to_str().unwrap());
     let (code, spans, err) = crate::common::run_json(&args);

@@ -248,7 +248,7 @@ fn run(
     *taken = Some((work.clone(), id.clone()));
     let resume = resume_point(o, &work, &id)?;
     super::finite::check("the nominal indicators", &run.nominal)?;
-    let sur = AffineSurrogate::build(&run.sim);
+    let sur = run.surrogate(&Silent);
     let mut summary = McSummary {
         header: run.header(summary_units()),
         distribution: run.study.errors.distribution,

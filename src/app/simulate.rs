@@ -32,6 +32,7 @@ pub fn simulate(
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
+    let hash = study_hash(study, Some(&sim));
     let (offsets, source) = match offsets {
         Some(f) => (section_offsets(&sim, &f)?, Some(f.path)),
         None => (vec![0.0; sim.supports()], None),
@@ -41,7 +42,7 @@ pub fn simulate(
             ensure_writable_dir(dir)
                 .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
             let lock = run_dir::lock(dir)?;
-            run_dir::check_record(dir, "simulate", &study_hash(study, Some(&sim)), force)?;
+            run_dir::check_record(dir, "simulate", &hash, force)?;
             Some(lock)
         }
         None => None,
@@ -63,7 +64,6 @@ pub fn simulate(
         ("modes", "-"),
         ("window_m", "m"),
     ]));
-    let hash = study_hash(study, Some(&sim));
     let report = SimulateReport {
         header: super::run::header(study, &hash, Some(&model_hash(study, &sim)), u),
         indicators: ind,

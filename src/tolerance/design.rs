@@ -225,7 +225,7 @@ pub fn design(
         Method::Search => None,
     };
     criteria.loss_sigma_star = loss_is.as_ref().map(|l| l.sigma_star);
-    let (star, thr, evaluations, search_direct) = match settings.method {
+    let (star, found) = match settings.method {
         Method::Exact => {
             let (star, thr) = exact_sigma_star(
                 ctx.surrogate,
@@ -235,22 +235,21 @@ pub fn design(
                 settings.resolve,
                 obs,
             )?;
-            (star, Some(thr), None, 0)
+            (star, Found::Exact(thr))
         }
         Method::Search => {
-            let (star, ev, d) = search(ctx, &criteria, obs)?;
-            (star, None, Some(ev), d)
+            let (star, evaluations, direct_samples) = search(ctx, &criteria, obs)?;
+            let found = Found::Search {
+                evaluations,
+                direct_samples,
+            };
+            (star, found)
         }
     };
     let confirmation = settings
         .confirm
         .then(|| confirm(ctx, &criteria, star.sigma_star, obs));
-    let mut d = answer(ctx, &criteria, &star, thr, confirmation);
-    d.method = settings.method;
-    d.search_evaluations = evaluations;
-    if d.thresholds.is_none() {
-        d.direct_samples = search_direct;
-    }
+    let mut d = answer(ctx, &criteria, &star, found, confirmation);
     d.loss_importance_sampling = loss_is;
     obs.start("fits", 0);
     if settings.fits
@@ -268,21 +267,39 @@ pub fn design(
     Ok(d)
 }
 
-/// The design of σ* `star`, before the method's own fields and the fits.
+/// How σ* was found: the per-sample thresholds, or the root search's work.
+enum Found {
+    /// The exact method's thresholds.
+    Exact(Thresholds),
+    /// The search method: Monte Carlo runs, and the samples simulated directly at σ*.
+    Search {
+        evaluations: usize,
+        direct_samples: usize,
+    },
+}
+
+/// The design of σ* `star` found as `found`, before the fits and the importance sampling.
 fn answer(
     ctx: &Context,
     criteria: &Criteria,
     star: &SigmaStar,
-    thr: Option<Thresholds>,
+    found: Found,
     confirmation: Option<Confirmation>,
 ) -> Design {
     let e = ctx.errors;
     let k = criteria.k_tolerance;
     let s = star.sigma_star;
+    let (method, search_evaluations, search_direct, thr) = match found {
+        Found::Exact(t) => (Method::Exact, None, 0, Some(t)),
+        Found::Search {
+            evaluations,
+            direct_samples,
+        } => (Method::Search, Some(evaluations), direct_samples, None),
+    };
     let cap = thr.as_ref().map(|t| t.direct_cap);
     Design {
-        method: Method::Exact,
-        search_evaluations: None,
+        method,
+        search_evaluations,
         seed: e.seed,
         samples: e.samples,
         indicators: if criteria.filtered { "filtered" } else { "raw" }.into(),
@@ -309,7 +326,7 @@ fn answer(
             .collect(),
         p_support_outside_tolerance: p_outside(e, k),
         confirmation,
-        direct_samples: thr.as_ref().map_or(0, |t| t.direct_samples),
+        direct_samples: thr.as_ref().map_or(search_direct, |t| t.direct_samples),
         direct_runs: thr.as_ref().map_or(0, |t| t.direct_runs),
         direct_cap: cap.filter(|c| c.is_finite()),
         nominal: *ctx.nominal,

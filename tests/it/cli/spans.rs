@@ -5,6 +5,9 @@
 //! speed case with a 2-evaluation Brent refinement of the nominal std (smallest at the middle
 //! span), 150 samples per layout (few samples keep it
 //! short; the thread count does not enter the numbers whatever the count).
+//! The studies of tests that are not about contact loss set `p_loss_max = 0.5`, which their 20
+//! or 50 samples certify: with the default 0.01 every layout would be judged by importance
+//! sampling (about 7 s each), which these tests do not check.
 //! Goal: bad input → exit code 2 naming the key and value, no output folder; a layout without an
 //! admissible σ is a row with its reason and exit code 0; `--json` prints one object with the
 //! documented keys; spans.json with `--threads 1` and `--threads 2` is identical once the
@@ -107,7 +110,7 @@ fn a_layout_without_admissible_sigma_is_a_row() {
     // every nominal window std is above 1 N: no σ ≥ 0 is admissible (exit 3 for `tolerance`)
     let (d, stdout, v) = good(
         "noanswer",
-        "[limits]\nstd_max_n = 1.0\n[spans]\nspan_m = 8.0",
+        "[limits]\nstd_max_n = 1.0\np_loss_max = 0.5\n[spans]\nspan_m = 8.0",
         "50",
         &[],
     );
@@ -230,7 +233,7 @@ fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
     // best of the range [6.5, 7.0] is its end 6.5 m, which is also the grid's end
     let (d, stdout, v) = good(
         "edge",
-        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [6.5, 7.0, 7.5]\n\
+        "[limits]\nstd_max_ratio = 0.3\np_loss_max = 0.5\n[spans]\nspan_m = [6.5, 7.0, 7.5]\n\
          optimise = { parameter = \"span_m\", objective = \"nominal-std\", range = [6.5, 7.0] }",
         "20",
         &[],
@@ -255,7 +258,10 @@ fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
 /// rail mode fails the modal basis's accuracy check) failed without saying which layout.
 #[test]
 fn a_layout_that_cannot_be_built_is_named() {
-    let (d, study) = study_with("forty", "[spans]\nspan_m = [8.0, 40.0]");
+    let (d, study) = study_with(
+        "forty",
+        "[limits]\np_loss_max = 0.5\n[spans]\nspan_m = [8.0, 40.0]",
+    );
     let (code, _, stderr) = run(&[
         "spans",
         study.to_str().unwrap(),
@@ -298,7 +304,7 @@ fn a_neighbour_beyond_the_range_still_brackets() {
     // and 8.5 m, outside the range, is worse
     let (d, stdout, v) = good(
         "cut",
-        "[limits]\nstd_max_ratio = 0.3\n[spans]\nspan_m = [8.5, 9.0, 9.5]\n\
+        "[limits]\nstd_max_ratio = 0.3\np_loss_max = 0.5\n[spans]\nspan_m = [8.5, 9.0, 9.5]\n\
          optimise = { parameter = \"span_m\", objective = \"nominal-std\", range = [9.0, 9.5], \
          max_evaluations = 2 }",
         "20",

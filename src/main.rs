@@ -25,6 +25,8 @@ fn run(cli: Cli) -> Result<(), AppError> {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    // Ctrl-C / SIGTERM: say what is kept, release the folder's lock, exit 130
+    app::interrupt::install();
     let path = cli.command.study().map(std::path::Path::to_path_buf);
     let result = run(cli).map_err(|e| match &path {
         Some(p) => e.in_file(p),

@@ -82,9 +82,6 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
     let survey_hash = survey_hash(&survey);
     let rd = match &o.out {
         Some(dir) => {
-            if dir.is_dir() {
-                super::run_dir::check_record(dir, "asbuilt", &study_hash, o.force)?;
-            }
             let spec = RunSpec {
                 command: "asbuilt",
                 result: VERDICT,
@@ -97,7 +94,9 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
                 identity: vec![("survey_hash", survey_hash.clone().into())],
                 keep: None,
             };
-            Some(take_folder(study, Some(&sim), &spec)?.0)
+            let (rd, _) = take_folder(study, Some(sim.start()), &spec)?;
+            super::write_resolved_study(&rd.work, study, Some(&sim))?;
+            Some(rd)
         }
         None => None,
     };

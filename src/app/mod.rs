@@ -4,6 +4,7 @@
 pub mod asbuilt;
 mod bars;
 pub mod check;
+pub mod interrupt;
 pub mod montecarlo;
 pub mod offsets_file;
 pub mod report;

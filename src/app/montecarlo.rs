@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::bars::Bars;
 use super::run::{Run, RunSpec, identity};
-use super::run_dir::Identity;
+use super::run_dir::{Identity, Keep};
 use super::section_files::{write_examples, write_section_files};
 use super::{AppError, remove_stale, write_resolved_study};
 use crate::progress::{Observe, Silent};
@@ -108,6 +108,15 @@ fn check_case(case: &CaseResult) -> Result<(), AppError> {
     Ok(())
 }
 
+/// What the temporary folder `work` of a run of `total` σ cases keeps for `--resume`, in words
+/// ("3 of 4 σ cases"); None when it keeps no finished case.
+fn kept_cases(work: &Path, total: usize) -> Option<String> {
+    let bytes = std::fs::read(work.join(PROGRESS)).ok()?;
+    let prog: McProgress = serde_json::from_slice(&bytes).ok()?;
+    let k = prog.cases.len();
+    (k > 0).then(|| format!("{k} of {total} σ case{}", if total == 1 { "" } else { "s" }))
+}
+
 /// The finished cases of an interrupted run in `work` that `--resume` can continue: the
 /// progress file when it belongs to `identity`, else why not.
 fn resumable(work: &Path, identity: &Identity) -> Result<McProgress, String> {
@@ -144,9 +153,7 @@ fn restore(
         .last()
         .map_or((None, 0), |c| (Some(c.samples_bytes), c.exact_bytes));
     let cut = |name: &str, len: u64| -> Result<(), String> {
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(work.join(name))
+        let f = crate::report::files::open_append(&work.join(name))
             .map_err(|e| format!("{name}: {e}"))?;
         if f.metadata().map_err(|e| e.to_string())?.len() < len {
             return Err(format!("{name} is shorter than its progress file says"));
@@ -226,6 +233,7 @@ fn run(
     let t0 = Instant::now();
     let study = check_options(study, o)?;
     let bars = Bars::new(o.progress);
+    let cases = study.errors.sigma_mm.len();
     let spec = RunSpec {
         command: "montecarlo",
         result: SUMMARY,
@@ -239,8 +247,11 @@ fn run(
             "method",
             serde_json::to_value(o.method).expect("method serialises"),
         )],
-        // a failed run keeps its finished cases (the progress file) for --resume
-        keep: Some(PROGRESS),
+        // a failed or interrupted run keeps its finished cases (the progress file) for --resume
+        keep: Some(Keep {
+            file: PROGRESS,
+            describe: std::sync::Arc::new(move |w: &Path| kept_cases(w, cases)),
+        }),
     };
     let run = Run::new(&study, &spec, &Silent)?;
     let work = run.folder.work.clone();
@@ -327,6 +338,17 @@ fn restore_or_reset(
     let n = run.study.errors.samples;
     match restore(work, &p, &run.study.errors, n, run.nominal.std) {
         Ok(cases) => {
+            eprintln!(
+                "--resume: {} of {} σ case{} kept from {}; running the rest",
+                cases.len(),
+                run.study.errors.sigma_mm.len(),
+                if run.study.errors.sigma_mm.len() == 1 {
+                    ""
+                } else {
+                    "s"
+                },
+                work.display()
+            );
             summary.cases = cases;
             Ok(p)
         }
@@ -365,9 +387,9 @@ impl Running {
     fn open(work: &Path, name: &str, fresh: bool) -> Result<Self, AppError> {
         let path = work.join(name);
         let f = if fresh {
-            std::fs::File::create(&path)
+            crate::report::files::create_fresh(&path)
         } else {
-            std::fs::OpenOptions::new().append(true).open(&path)
+            crate::report::files::open_append(&path)
         };
         let w = f
             .map(std::io::BufWriter::new)
@@ -453,7 +475,7 @@ impl Cases<'_> {
             let p = work.join(INPUTS);
             let tmp = crate::report::files::partial_name(&p);
             let n = study.errors.samples;
-            std::fs::File::create(&tmp)
+            crate::report::files::create_fresh(&tmp)
                 .map(std::io::BufWriter::new)
                 .and_then(|mut w| {
                     write_inputs_csv(&mut w, self.sur, &study.errors, &study.errors.sigma_mm, n)?;

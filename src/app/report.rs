@@ -78,6 +78,16 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
 
 /// `ocrtol report`: writes the report of `dir`, says where, and opens it when asked.
 pub fn command(dir: &Path, open: bool, quiet: bool) -> Result<(), AppError> {
+    // locked against a run writing the folder; a result whose move a kill interrupted is
+    // completed first
+    let _lock = match dir.is_dir() {
+        true => {
+            let lock = super::run_dir::lock(dir)?;
+            super::run_dir::recover(dir)?;
+            Some(lock)
+        }
+        false => None,
+    };
     let rep = report(dir)?;
     if !quiet {
         println!(

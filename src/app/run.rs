@@ -6,11 +6,12 @@
 
 use std::path::PathBuf;
 
-use super::run_dir::{self, Identity, RunDir};
-use super::{AppError, command_line, default_out, model_hash, study_hash, write_resolved_study};
+use super::run_dir::{self, Identity, Keep, RunDir, Want};
+use super::{AppError, command_line, default_out, model_hash, write_resolved_study};
 use crate::progress::Observe;
+use crate::results::resolved::{fnv_hex, resolved_body};
 use crate::results::{ResultHeader, Units};
-use crate::sim::{Indicators, Simulator};
+use crate::sim::{Indicators, Simulator, Start};
 use crate::study::Study;
 use crate::surrogate::AffineSurrogate;
 use crate::tolerance::Context;
@@ -35,9 +36,9 @@ pub(crate) struct RunSpec {
     pub resume: bool,
     /// What else must match for a rerun to replace a finished result (e.g. the method).
     pub identity: Identity,
-    /// Keep the temporary folder when the run fails while it holds this file (what `--resume`
+    /// What a failed or interrupted run keeps of its temporary folder (what `--resume`
     /// continues from).
-    pub keep: Option<&'static str>,
+    pub keep: Option<Keep>,
 }
 
 /// The identity of a run of the study with hash `study_hash` for `spec`: the study hash, then
@@ -60,29 +61,30 @@ pub(crate) fn prepare(study: &Study, spec: &RunSpec) -> Result<Study, AppError> 
     Ok(study)
 }
 
-/// Takes the output folder of `spec` for `study` (of simulator `sim`, where one model) and
-/// writes the resolved study into its temporary folder. Returns the folder and the study hash.
+/// Takes the output folder of `spec` for `study` (whose run starts at `start`, where one
+/// model), checking the folder's recorded study before any work ([`run_dir::take`]). Returns
+/// the folder and the study hash; the caller writes the resolved study into its temporary
+/// folder.
 pub(crate) fn take_folder(
     study: &Study,
-    sim: Option<&Simulator>,
+    start: Option<Start>,
     spec: &RunSpec,
 ) -> Result<(RunDir, String), AppError> {
     let dir = spec.out.clone().unwrap_or_else(|| default_out(study));
-    let hash = study_hash(study, sim);
-    let mut rd = run_dir::take(
+    let body = resolved_body(study, start);
+    let hash = fnv_hex(&body);
+    let rd = run_dir::take(
         &dir,
-        spec.command,
-        spec.result,
-        &identity(&hash, spec),
-        spec.force,
-        spec.resume,
+        Want {
+            command: spec.command,
+            json: spec.result,
+            study: Some(&body),
+            identity: &identity(&hash, spec),
+            force: spec.force,
+            resume: spec.resume,
+            keep: spec.keep.clone(),
+        },
     )?;
-    if let Some(f) = spec.keep {
-        rd = rd.keep_when_holding(f);
-    }
-    if !spec.resume {
-        write_resolved_study(&rd.work, study, sim)?;
-    }
     Ok((rd, hash))
 }
 
@@ -106,9 +108,14 @@ impl Run {
     /// Builds the run of `study` for `spec`, reporting the phase "model".
     pub(crate) fn new(study: &Study, spec: &RunSpec, obs: &dyn Observe) -> Result<Run, AppError> {
         let study = prepare(study, spec)?;
+        let start = crate::sim::start(&study.model())?;
+        let (folder, study_hash) = take_folder(&study, Some(start), spec)?;
         obs.start("model", 0);
         let sim = Simulator::new(&study.model())?;
-        let (folder, study_hash) = take_folder(&study, Some(&sim), spec)?;
+        debug_assert_eq!(sim.start(), start);
+        if !spec.resume {
+            write_resolved_study(&folder.work, &study, Some(&sim))?;
+        }
         let nominal = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
         obs.finish();
         Ok(Run {

@@ -37,11 +37,11 @@ fn pid_alive(pid: u32) -> bool {
 }
 
 /// Takes the lock of `dir` (`dir/.lock`, created with create_new, holding this process's pid).
-/// A lock whose pid is no longer running is stale and taken over; a live one is "folder in
-/// use" (exit code 2).
+/// A lock whose pid is no longer running, or that stays empty for 5 s, is stale: it is taken
+/// over with a note on stderr. A live one is "folder in use" (exit code 2).
 pub fn lock(dir: &Path) -> Result<Lock, AppError> {
     let path = dir.join(LOCK);
-    for _ in 0..5 {
+    for _ in 0..50 {
         match std::fs::OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -51,40 +51,11 @@ pub fn lock(dir: &Path) -> Result<Lock, AppError> {
                 writeln!(f, "{}", std::process::id()).map_err(super::io_fail(&path))?;
                 return Ok(Lock { path });
             }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let text = std::fs::read_to_string(&path).unwrap_or_default();
-                let young = std::fs::metadata(&path)
-                    .and_then(|m| m.modified())
-                    .ok()
-                    .and_then(|t| t.elapsed().ok())
-                    .is_some_and(|a| a.as_secs_f64() < 5.0);
-                let in_use = match text.trim().parse::<u32>() {
-                    Ok(pid) => pid_alive(pid).then(|| format!("pid {pid}")),
-                    // Being written by a run that has just created it.
-                    Err(_) if young => Some("pid not yet written".into()),
-                    Err(_) => None,
-                };
-                if let Some(who) = in_use {
-                    return Err(AppError::BadInput(format!(
-                        "output folder {}: folder in use by another ocrtol run ({who}, lock file \
-                         {}); wait for it to end or choose another --out (remove the lock file \
-                         only if no ocrtol run uses the folder)",
-                        dir.display(),
-                        path.display()
-                    )));
-                }
-                // Stale: its process is gone. Take it over.
-                match std::fs::remove_file(&path) {
-                    Ok(()) => {}
-                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                    Err(e) => {
-                        return Err(AppError::Failed(format!(
-                            "cannot remove the stale lock {}: {e}",
-                            path.display()
-                        )));
-                    }
-                }
-            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => match holder(&path) {
+                Holder::Live(pid) => return Err(in_use(dir, &path, pid)),
+                Holder::Starting => std::thread::sleep(std::time::Duration::from_millis(200)),
+                Holder::Stale(why) => take_over(&path, &why)?,
+            },
             Err(e) => {
                 return Err(AppError::BadInput(format!(
                     "output folder {}: cannot create the lock file {}: {e}",
@@ -98,6 +69,60 @@ pub fn lock(dir: &Path) -> Result<Lock, AppError> {
         "cannot take the lock {} (it keeps reappearing)",
         path.display()
     )))
+}
+
+/// Who holds an existing lock file.
+enum Holder {
+    /// A running process.
+    Live(u32),
+    /// A run that has just created it and not yet written its pid (empty, under 5 s old).
+    Starting,
+    /// Nobody: why.
+    Stale(String),
+}
+
+fn holder(path: &Path) -> Holder {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let age = std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.elapsed().ok())
+        .map_or(f64::INFINITY, |a| a.as_secs_f64());
+    match text.trim().parse::<u32>() {
+        Ok(pid) if pid_alive(pid) => Holder::Live(pid),
+        Ok(pid) => Holder::Stale(format!("pid {pid} is not running")),
+        Err(_) if age < 5.0 => Holder::Starting,
+        Err(_) if text.trim().is_empty() => Holder::Stale("it is empty".into()),
+        Err(_) => Holder::Stale("it holds no pid".into()),
+    }
+}
+
+fn in_use(dir: &Path, path: &Path, pid: u32) -> AppError {
+    AppError::BadInput(format!(
+        "output folder {}: folder in use by another ocrtol run (pid {pid}, lock file {}); wait \
+         for it to end or choose another --out (remove the lock file only if no ocrtol run uses \
+         the folder)",
+        dir.display(),
+        path.display()
+    ))
+}
+
+/// Removes the stale lock `path` (stale because `why`), saying so on stderr.
+fn take_over(path: &Path, why: &str) -> Result<(), AppError> {
+    match std::fs::remove_file(path) {
+        Ok(()) => {
+            eprintln!(
+                "note: the lock {} was stale ({why}): taken over",
+                path.display()
+            );
+            Ok(())
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(AppError::Failed(format!(
+            "cannot remove the stale lock {}: {e}",
+            path.display()
+        ))),
+    }
 }
 
 /// The temporary folder a command works in: `dir/.partial-<command>`.
@@ -122,26 +147,50 @@ pub fn differs(stored: &serde_json::Value, want: &Identity) -> Option<String> {
     (!diffs.is_empty()).then(|| diffs.join("; "))
 }
 
+/// What a failed or interrupted run keeps of its temporary folder: the folder is kept while it
+/// holds `file` (what `--resume` continues from), and `describe` says what that is.
+#[derive(Clone)]
+pub(crate) struct Keep {
+    /// The file the temporary folder is kept by.
+    pub file: &'static str,
+    /// What the kept folder holds, in words ("3 of 4 σ cases").
+    pub describe: super::interrupt::Describe,
+}
+
 /// A results folder taken by a run: locked, checked, with its temporary folder.
 ///
 /// When dropped without [`finish`](Self::finish) (the run failed), the temporary folder is
-/// removed, unless it holds the file set by [`keep_when_holding`](Self::keep_when_holding)
-/// (what `montecarlo --resume` continues from). A killed run leaves it as it was.
-#[derive(Debug)]
+/// removed, unless it holds the file set by [`keep`](Self::keep) (what `montecarlo --resume`
+/// continues from). A killed run leaves it as it was.
 pub struct RunDir {
     /// The results folder.
     pub dir: PathBuf,
     /// The temporary folder the run writes to.
     pub work: PathBuf,
-    keep_with: Option<&'static str>,
+    keep: Option<Keep>,
+    /// Finished results of other commands that belong to the study this run replaces (with
+    /// `--force`): removed once this run's result is in.
+    replaces: Vec<&'static str>,
     _lock: Lock,
+}
+
+impl std::fmt::Debug for RunDir {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunDir")
+            .field("dir", &self.dir)
+            .field("work", &self.work)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Drop for RunDir {
     fn drop(&mut self) {
         // After `finish` the folder is gone already; the lock is released after this (fields
         // drop after `drop`), so no other run sees the folder half removed.
-        if self.keep_with.is_some_and(|f| self.work.join(f).exists()) {
+        super::interrupt::clear();
+        if let Some(k) = &self.keep
+            && self.work.join(k.file).exists()
+        {
             return;
         }
         let _ = std::fs::remove_dir_all(&self.work);
@@ -157,10 +206,9 @@ const RESULTS: [(&str, &str); 5] = [
     ("asbuilt", "verdict.json"),
 ];
 
-/// The `study_hash` of the study recorded in `dir/study.resolved.toml` (its TOML without the
-/// header comment and the `[derived]` table, as [`super::study_hash`] hashes it); None when
-/// there is no such file.
-pub fn recorded_study_hash(dir: &Path) -> Option<String> {
+/// The study's TOML recorded in `dir/study.resolved.toml` (without the header comment and the
+/// `[derived]` table: what [`super::study_hash`] hashes); None when there is no such file.
+pub fn recorded_study(dir: &Path) -> Option<String> {
     let text = std::fs::read_to_string(dir.join("study.resolved.toml")).ok()?;
     let mut body = text.as_str();
     while body.starts_with('#') {
@@ -169,108 +217,224 @@ pub fn recorded_study_hash(dir: &Path) -> Option<String> {
     let body = body
         .find(crate::results::resolved::DERIVED_MARK)
         .map_or(body, |i| &body[..i]);
-    Some(crate::results::resolved::fnv_hex(body))
+    Some(body.to_string())
 }
 
-/// Refuses (exit code 2) a `command` run of the resolved study `hash` that would replace the
-/// study record `dir/study.resolved.toml` of a different resolved study while another
-/// command's finished result in `dir` belongs to it (its report, and a rerun from the record,
-/// would then show the wrong study), unless `force`.
-pub fn check_record(dir: &Path, command: &str, hash: &str, force: bool) -> Result<(), AppError> {
-    if force {
-        return Ok(());
-    }
-    let Some(there) = recorded_study_hash(dir) else {
-        return Ok(());
+/// Checks a `command` run of the resolved study `body` (its TOML, as study.resolved.toml
+/// records it) against the study recorded in `dir`, before any work: when they differ and a
+/// finished result of any command is in `dir`, the run would mix studies in one folder, so it
+/// is refused (exit code 2) naming the keys that differ, unless `force`. Returns the finished
+/// results of the other study that a forced run replaces (removed after its swap).
+pub fn check_record(
+    dir: &Path,
+    command: &str,
+    body: &str,
+    force: bool,
+) -> Result<Vec<&'static str>, AppError> {
+    let Some(there) = recorded_study(dir) else {
+        return Ok(Vec::new());
     };
-    let others: Vec<String> = RESULTS
+    let finished: Vec<(&str, &'static str)> = RESULTS
         .iter()
-        .filter(|(c, f)| *c != command && dir.join(f).exists())
-        .map(|(c, f)| format!("{f} ({c})"))
+        .copied()
+        .filter(|(_, f)| dir.join(f).exists())
         .collect();
-    if there == hash || others.is_empty() {
-        return Ok(());
+    if there == body || finished.is_empty() {
+        return Ok(Vec::new());
     }
+    if force {
+        return Ok(finished.iter().map(|(_, f)| *f).collect());
+    }
+    let diff = crate::results::resolved::study_diff(&there, body);
+    let shown: Vec<&str> = diff.iter().take(6).map(String::as_str).collect();
+    let more = diff.len().saturating_sub(shown.len());
     Err(AppError::BadInput(format!(
-        "output folder {}: its study.resolved.toml records a different resolved study \
-         (study_hash {there} there, {hash} for this `{command}` run), the study of {} in it; \
-         this run would replace that record, and `ocrtol report` would show the wrong study. \
-         Nothing was changed. To keep it, write this run elsewhere with --out; to replace the \
-         record anyway, add --force",
+        "output folder {}: it holds results of a different study ({}), recorded in its \
+         study.resolved.toml; this `{command}` run differs in {}{}. Nothing was changed. To \
+         keep them, write this run elsewhere with --out; to replace them (they are removed), \
+         add --force",
         dir.display(),
-        others.join(", ")
+        finished
+            .iter()
+            .map(|(c, f)| format!("{f} of `{c}`"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        shown.join("; "),
+        if more > 0 {
+            format!(" and {more} more key(s)")
+        } else {
+            String::new()
+        }
     )))
 }
 
-/// Creates and locks `dir` for `command`, whose finished result is `json` (its last file).
-/// When `dir/json` holds the finished result of a different resolved study (its `identity`
-/// differs), refuses with exit code 2 unless `force`. The temporary folder is emptied unless
-/// `keep_work` (resume).
-pub fn take(
+/// Refuses (exit code 2) to replace the finished `json` of `command` in `dir` when its
+/// `identity` differs (e.g. another method or survey), unless `force`.
+fn check_own(
     dir: &Path,
     command: &str,
     json: &str,
     identity: &Identity,
     force: bool,
-    keep_work: bool,
-) -> Result<RunDir, AppError> {
+) -> Result<(), AppError> {
+    let finished = dir.join(json);
+    if force || !finished.exists() {
+        return Ok(());
+    }
+    let what = match std::fs::read(&finished)
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+    {
+        None => Some(("cannot be read".to_string(), String::new())),
+        Some(v) => differs(&v, identity).map(|d| {
+            let field = |k: &str| v.get(k).and_then(|s| s.as_str()).unwrap_or("?").to_string();
+            let made = format!(
+                " (study {}, made by `{}`)",
+                field("study"),
+                field("command_line")
+            );
+            (d, made)
+        }),
+    };
+    match what {
+        None => Ok(()),
+        Some((why, made)) => Err(AppError::BadInput(format!(
+            "output folder {}: it holds the finished `{command}` result of a different \
+             study{made} in {json}: {why}. Nothing was changed. To keep it, write this run \
+             elsewhere with --out; to replace it, add --force",
+            dir.display(),
+        ))),
+    }
+}
+
+/// What a run asks of the folder it takes.
+pub(crate) struct Want<'a> {
+    /// The command.
+    pub command: &'static str,
+    /// Its finished result (moved in last).
+    pub json: &'static str,
+    /// The resolved study's TOML (None: not checked against the folder's record).
+    pub study: Option<&'a str>,
+    /// What else must match the finished result to replace it.
+    pub identity: &'a Identity,
+    /// `--force`.
+    pub force: bool,
+    /// Keep the temporary folder's content (`--resume`).
+    pub resume: bool,
+    /// What a failed or interrupted run keeps.
+    pub keep: Option<Keep>,
+}
+
+/// Creates and locks `dir` for `want`, before any work: completes a move of an earlier run's
+/// result that a kill interrupted, then refuses (exit code 2, unless `force`) a run of a
+/// different study than the one the folder's results belong to, a run whose finished result
+/// would replace one of a different identity, and a fresh run into a folder holding an
+/// interrupted run that `--resume` could continue. The temporary folder is emptied unless
+/// `resume`.
+pub(crate) fn take(dir: &Path, want: Want<'_>) -> Result<RunDir, AppError> {
     ensure_writable_dir(dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     let lock = lock(dir)?;
-    let finished = dir.join(json);
-    if !force && finished.exists() {
-        let what = match std::fs::read(&finished)
-            .ok()
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-        {
-            None => Some(("cannot be read".to_string(), String::new())),
-            Some(v) => differs(&v, identity).map(|d| {
-                (
-                    d,
-                    format!(
-                        " (study {}, made by `{}`)",
-                        v.get("study").and_then(|s| s.as_str()).unwrap_or("?"),
-                        v.get("command_line")
-                            .and_then(|s| s.as_str())
-                            .unwrap_or("?")
-                    ),
-                )
-            }),
-        };
-        if let Some((why, made)) = what {
-            return Err(AppError::BadInput(format!(
-                "output folder {}: it holds the finished `{command}` result of a different \
-                 study{made} in {json}: {why}. Nothing was changed. To keep it, write this run \
-                 elsewhere with --out; to replace it, add --force",
-                dir.display(),
-            )));
-        }
-    }
-    let work = work_dir(dir, command);
-    if !keep_work {
+    recover(dir)?;
+    let replaces = match want.study {
+        Some(body) => check_record(dir, want.command, body, want.force)?,
+        None => Vec::new(),
+    };
+    check_own(dir, want.command, want.json, want.identity, want.force)?;
+    let work = work_dir(dir, want.command);
+    if want.resume {
+        check_real_dir(&work)?;
+    } else {
+        check_not_resumable(&work, want.command, want.keep.as_ref(), want.force)?;
         reset(&work)?;
     }
+    super::interrupt::register(super::interrupt::Active {
+        dir: dir.to_path_buf(),
+        work: work.clone(),
+        lock: lock.path.clone(),
+        command: want.command,
+        describe: want.keep.as_ref().map(|k| k.describe.clone()),
+        finished: false,
+    });
     Ok(RunDir {
         dir: dir.to_path_buf(),
         work,
-        keep_with: None,
+        keep: want.keep,
+        replaces,
         _lock: lock,
     })
 }
 
-/// Empties (creates) a temporary folder.
-pub fn reset(work: &Path) -> Result<(), AppError> {
-    match std::fs::remove_dir_all(work) {
-        Ok(()) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-        Err(e) => {
-            return Err(AppError::Failed(format!(
-                "cannot remove the temporary folder {}: {e}",
-                work.display()
-            )));
-        }
+/// Refuses (exit code 2) a fresh run that would discard an interrupted run `--resume` could
+/// continue, unless `force`.
+fn check_not_resumable(
+    work: &Path,
+    command: &str,
+    keep: Option<&Keep>,
+    force: bool,
+) -> Result<(), AppError> {
+    let Some(k) = keep else { return Ok(()) };
+    if force || !work.join(k.file).exists() {
+        return Ok(());
     }
-    std::fs::create_dir_all(work).map_err(|e| {
+    let what = (k.describe)(work).unwrap_or_else(|| "an interrupted run".into());
+    Err(AppError::BadInput(format!(
+        "{} holds {what} of an interrupted `{command}` run: rerun with --resume to continue \
+         it, or add --force to discard it and start afresh. Nothing was changed",
+        work.display()
+    )))
+}
+
+/// Refuses a temporary folder that is not a real folder (a symlink): a run writes only inside
+/// its output folder.
+fn check_real_dir(work: &Path) -> Result<(), AppError> {
+    match std::fs::symlink_metadata(work) {
+        Ok(m) if m.file_type().is_symlink() || !m.is_dir() => Err(AppError::BadInput(format!(
+            "{} is not a folder (a symlink or a file); ocrtol does not write through it. \
+             Remove it, or run without --resume",
+            work.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Completes the move of any result whose run was killed during its final move: a temporary
+/// folder that holds its command's finished result (written only once the run is done) is
+/// moved in, as the run would have done. Called with the folder locked.
+pub fn recover(dir: &Path) -> Result<(), AppError> {
+    for (command, json) in RESULTS {
+        let work = work_dir(dir, command);
+        let is_dir = std::fs::symlink_metadata(&work).is_ok_and(|m| m.is_dir());
+        if !is_dir || !work.join(json).exists() {
+            continue;
+        }
+        move_in(&work, dir, json)?;
+        remove_work(&work)?;
+        eprintln!(
+            "note: completed the move of the `{command}` result that an interrupted run left in \
+             {} into {}",
+            work.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// Empties (creates) a temporary folder. A symlink there is removed, never followed.
+pub fn reset(work: &Path) -> Result<(), AppError> {
+    let removed = match std::fs::symlink_metadata(work) {
+        Ok(m) if m.is_dir() => std::fs::remove_dir_all(work),
+        Ok(_) => std::fs::remove_file(work),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e),
+    };
+    removed.map_err(|e| {
+        AppError::Failed(format!(
+            "cannot remove the temporary folder {}: {e}",
+            work.display()
+        ))
+    })?;
+    std::fs::create_dir(work).map_err(|e| {
         AppError::Failed(format!(
             "cannot create the temporary folder {}: {e}",
             work.display()
@@ -278,49 +442,70 @@ pub fn reset(work: &Path) -> Result<(), AppError> {
     })
 }
 
-impl RunDir {
-    /// Keeps the temporary folder when the run fails while it holds `file`.
-    pub fn keep_when_holding(mut self, file: &'static str) -> Self {
-        self.keep_with = Some(file);
-        self
-    }
+fn remove_work(work: &Path) -> Result<(), AppError> {
+    std::fs::remove_dir(work).map_err(|e| {
+        AppError::Failed(format!(
+            "cannot remove the temporary folder {}: {e}",
+            work.display()
+        ))
+    })
+}
 
-    /// Moves the finished files of the temporary folder into the results folder: first the
-    /// earlier `json` of this command and its files in `stale` that this run did not write are
-    /// removed, then every file is renamed in, `json` last; the temporary folder is removed.
+/// Test hook: with the environment variable `OCRTOL_FAULT_AT_RENAME=k`, the process aborts
+/// just before the k-th rename of a move into a results folder (1 = the first), as a kill
+/// there would. The tests kill a run at every rename of its move in turn with it.
+fn fault_point(k: usize) {
+    let at = std::env::var("OCRTOL_FAULT_AT_RENAME").ok();
+    if at.and_then(|v| v.parse::<usize>().ok()) == Some(k) {
+        std::process::abort();
+    }
+}
+
+/// Moves every file of `work` into `dir`, each renamed over the file of its name there (so no
+/// file of the folder is ever missing), `json` last: until that last rename the folder holds
+/// the earlier finished result, after it the new one. Returns the names moved.
+pub fn move_in(work: &Path, dir: &Path, json: &str) -> Result<Vec<String>, AppError> {
+    let mut names: Vec<String> = std::fs::read_dir(work)
+        .map_err(|e| AppError::Failed(format!("cannot list {}: {e}", work.display())))?
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .filter(|n| n != json)
+        .collect();
+    names.sort();
+    names.push(json.to_string());
+    for (k, n) in names.iter().enumerate() {
+        fault_point(k + 1);
+        let (from, to) = (work.join(n), dir.join(n));
+        std::fs::rename(&from, &to).map_err(|e| {
+            AppError::Failed(format!(
+                "cannot move {} to {}: {e}",
+                from.display(),
+                to.display()
+            ))
+        })?;
+    }
+    Ok(names)
+}
+
+impl RunDir {
+    /// Moves the finished files of the temporary folder into the results folder ([`move_in`],
+    /// `json` last), then removes the files of `stale` this run did not write (an earlier
+    /// run's) and the results of another study this run replaces, and the temporary folder.
+    /// A signal arriving meanwhile waits until this is done.
     pub fn finish(&self, json: &str, stale: &[&str]) -> Result<(), AppError> {
-        let mv = |name: &std::ffi::OsStr| -> Result<(), AppError> {
-            let from = self.work.join(name);
-            let to = self.dir.join(name);
-            std::fs::rename(&from, &to).map_err(|e| {
-                AppError::Failed(format!(
-                    "cannot move {} to {}: {e}",
-                    from.display(),
-                    to.display()
-                ))
-            })
-        };
-        let mut names: Vec<std::ffi::OsString> = std::fs::read_dir(&self.work)
-            .map_err(|e| AppError::Failed(format!("cannot list {}: {e}", self.work.display())))?
-            .filter_map(|e| e.ok().map(|e| e.file_name()))
-            .filter(|n| n != json)
-            .collect();
-        names.sort();
-        let written = |n: &str| n == json || names.iter().any(|m| m == n);
-        let old: Vec<&str> = std::iter::once(json)
-            .chain(stale.iter().copied().filter(|n| !written(n)))
+        let mut guard = super::interrupt::swapping();
+        let written = move_in(&self.work, &self.dir, json)?;
+        let old: Vec<&str> = stale
+            .iter()
+            .copied()
+            .filter(|n| !written.iter().any(|m| m == n))
+            .chain(self.replaces.iter().copied().filter(|f| *f != json))
             .collect();
         super::remove_stale(&self.dir, &old)?;
-        for n in &names {
-            mv(n)?;
+        remove_work(&self.work)?;
+        if let Some(a) = guard.as_mut() {
+            a.finished = true;
         }
-        mv(std::ffi::OsStr::new(json))?;
-        std::fs::remove_dir(&self.work).map_err(|e| {
-            AppError::Failed(format!(
-                "cannot remove the temporary folder {}: {e}",
-                self.work.display()
-            ))
-        })
+        Ok(())
     }
 }
 
@@ -379,10 +564,20 @@ mod tests {
             ("keep-present", true, true, true),
         ] {
             let d = fresh(tag);
-            let mut rd = take(&d, "montecarlo", "summary.json", &Vec::new(), false, false).unwrap();
-            if keep {
-                rd = rd.keep_when_holding("progress.json");
-            }
+            let keep = keep.then(|| Keep {
+                file: "progress.json",
+                describe: std::sync::Arc::new(|_: &Path| Some("cases".to_string())),
+            });
+            let want = Want {
+                command: "montecarlo",
+                json: "summary.json",
+                study: None,
+                identity: &Vec::new(),
+                force: false,
+                resume: false,
+                keep,
+            };
+            let rd = take(&d, want).unwrap();
             let work = rd.work.clone();
             std::fs::write(work.join("samples.in-progress.csv"), "x").unwrap();
             if progress {

@@ -9,10 +9,10 @@ use super::bars::Bars;
 use super::run_dir;
 use super::{
     AppError, INDICATOR_UNITS, OffsetsFile, io_fail, load_study, model_hash, offset_mm, print_json,
-    read_offsets_file, study_hash, units, write_json, write_resolved_study,
+    read_offsets_file, units, write_json, write_resolved_study,
 };
 use crate::report::figures;
-use crate::report::files::{ensure_writable_dir, write_atomic};
+use crate::report::files::write_atomic;
 use crate::report::text::simulate::indicator_table;
 use crate::results::simulate::SimulateReport;
 use crate::sim::Simulator;
@@ -31,21 +31,28 @@ pub fn simulate(
     progress: bool,
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
+    let start = crate::sim::start(&study.model())?;
+    let body = crate::results::resolved::resolved_body(study, Some(start));
+    let hash = crate::results::resolved::fnv_hex(&body);
+    let rd = match out {
+        Some(dir) => Some(run_dir::take(
+            dir,
+            run_dir::Want {
+                command: "simulate",
+                json: INDICATORS,
+                study: Some(&body),
+                identity: &Vec::new(),
+                force,
+                resume: false,
+                keep: None,
+            },
+        )?),
+        None => None,
+    };
     let sim = Simulator::new(&study.model())?;
-    let hash = study_hash(study, Some(&sim));
     let (offsets, source) = match offsets {
         Some(f) => (section_offsets(&sim, &f)?, Some(f.path)),
         None => (vec![0.0; sim.supports()], None),
-    };
-    let _lock = match out {
-        Some(dir) => {
-            ensure_writable_dir(dir)
-                .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
-            let lock = run_dir::lock(dir)?;
-            run_dir::check_record(dir, "simulate", &hash, force)?;
-            Some(lock)
-        }
-        None => None,
     };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
@@ -75,9 +82,9 @@ pub fn simulate(
         window_m: sim.window,
     };
     crate::results::finite::check("the indicators", &report)?;
-    if let Some(dir) = out {
+    if let Some(rd) = &rd {
         write_simulation(
-            dir,
+            &rd.work,
             study,
             &sim,
             &offsets,
@@ -88,6 +95,7 @@ pub fn simulate(
             &trace.rail,
             &report,
         )?;
+        rd.finish(INDICATORS, &[])?;
     }
     Ok(report)
 }
@@ -203,10 +211,13 @@ fn write_simulation(
     }
     let p = dir.join(OFFSETS);
     write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
-    let p = dir.join("indicators.json");
+    let p = dir.join(INDICATORS);
     write_json(&p, report)?;
     Ok(())
 }
+
+/// The result file of `simulate --out`, written last.
+const INDICATORS: &str = "indicators.json";
 
 /// The copy of the offsets that `simulate --out` writes.
 const OFFSETS: &str = "offsets_mm.txt";

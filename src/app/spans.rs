@@ -50,6 +50,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     // the layouts' keys up front (their models are built by the run itself)
     layout::check_keys(&study)?;
     let (rd, study_hash) = take_folder(&study, None, &spec)?;
+    super::write_resolved_study(&rd.work, &study, None)?;
     let dir = rd.dir.clone();
     let bars = super::bars::Bars::new(o.progress);
     let r = layout::run(&study, &bars)?;

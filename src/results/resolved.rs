@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::sim::Simulator;
+use crate::sim::{Simulator, Start};
 use crate::study::Study;
 
 /// Version of this tool, as result files record it.
@@ -131,12 +131,24 @@ pub fn resolved_text(study: &Study, sim: Option<&Simulator>, command_line: &str)
 /// The study as study.resolved.toml writes it: the start position and run-in that `sim`
 /// derived written out.
 fn resolved(study: &Study, sim: Option<&Simulator>) -> Study {
+    resolved_at(study, sim.map(Simulator::start))
+}
+
+/// The study with the derived `start` (start position and run-in) written out.
+fn resolved_at(study: &Study, start: Option<Start>) -> Study {
     let mut study = study.clone();
-    if let Some(sim) = sim {
-        study.run.x_start_m = Some(sim.x_start);
-        study.run.run_in_m = Some(sim.run_in);
+    if let Some(s) = start {
+        study.run.x_start_m = Some(s.x_start);
+        study.run.run_in_m = Some(s.run_in);
     }
     study
+}
+
+/// The TOML of the resolved study that study.resolved.toml holds (without its header comment
+/// and `[derived]` table), with the derived `start` (from [`crate::sim::start`] before the
+/// simulator is built: the same values it derives).
+pub fn resolved_body(study: &Study, start: Option<Start>) -> String {
+    resolved_at(study, start).to_toml()
 }
 
 /// A fingerprint of the whole resolved study (every table, defaults and derived start written
@@ -146,6 +158,49 @@ fn resolved(study: &Study, sim: Option<&Simulator>) -> Study {
 /// and `--resume` continues only a run of the same one.
 pub fn study_hash(study: &Study, sim: Option<&Simulator>) -> String {
     fnv_hex(&resolved(study, sim).to_toml())
+}
+
+/// The keys in which the resolved study `here` differs from `there` (both TOML as
+/// [`resolved_body`] writes them), each as "key: value there, value here" ("none" where a key
+/// is absent), in key order.
+pub fn study_diff(there: &str, here: &str) -> Vec<String> {
+    let (a, b) = (flat(there), flat(here));
+    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    let show = |m: &std::collections::BTreeMap<String, String>, k: &String| {
+        m.get(k).cloned().unwrap_or_else(|| "none".into())
+    };
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| format!("{k}: {} there, {} for this run", show(&a, k), show(&b, k)))
+        .collect()
+}
+
+/// The leaves of a TOML document by dotted key, each value written as TOML (unreadable text:
+/// one entry "(unreadable)").
+fn flat(text: &str) -> std::collections::BTreeMap<String, String> {
+    fn walk(prefix: &str, t: &toml::Table, out: &mut std::collections::BTreeMap<String, String>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(t) => walk(&key, t, out),
+                v => {
+                    out.insert(key, v.to_string());
+                }
+            }
+        }
+    }
+    let mut out = std::collections::BTreeMap::new();
+    match toml::from_str::<toml::Table>(text) {
+        Ok(t) => walk("", &t, &mut out),
+        Err(_) => {
+            out.insert("(unreadable)".into(), text.len().to_string());
+        }
+    }
+    out
 }
 
 /// A fingerprint of the physics of a study (every table a simulation depends on, defaults and

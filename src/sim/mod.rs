@@ -21,7 +21,7 @@ pub use settings::{
     InitialVelocity, Integrator, RunSettings, Solver, StartProcedure, StopAt, WindowSettings,
 };
 pub use shared::SharedParts;
-pub use system::{ModelSettings, RunExtent, Simulator, run_extent};
+pub use system::{ModelSettings, RunExtent, Simulator, Start, run_extent, start};
 
 /// Errors of the simulation layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

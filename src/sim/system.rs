@@ -102,6 +102,38 @@ pub fn run_extent(s: &ModelSettings, section: &Section) -> Result<RunExtent, Mod
     })
 }
 
+/// The run-in of settings `s`: `run.run_in_m`, by default the longest span.
+fn run_in(s: &ModelSettings) -> f64 {
+    match s.run.run_in_m {
+        Some(r) => r,
+        None => match &s.section.spans_m {
+            Some(sp) => sp.iter().copied().fold(0.0, f64::max),
+            None => s.section.regular_span_m,
+        },
+    }
+}
+
+/// Where a run starts and how long its run-in is, as the simulator derives them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start {
+    /// Start position of the contact point [m].
+    pub x_start: f64,
+    /// Run-in after the start [m].
+    pub run_in: f64,
+}
+
+/// The [`Start`] a simulator of settings `s` derives, from the settings and the section alone
+/// (cheap: before the model is built), with the section's and the run's checks.
+pub fn start(s: &ModelSettings) -> Result<Start, SimError> {
+    s.run.validate()?;
+    let section = Section::new(&s.section)?;
+    let e = run_extent(s, &section)?;
+    Ok(Start {
+        x_start: e.x_start,
+        run_in: run_in(s),
+    })
+}
+
 /// A prepared simulator.
 #[derive(Debug, Clone)]
 pub struct Simulator {
@@ -142,6 +174,14 @@ pub struct Simulator {
 }
 
 impl Simulator {
+    /// Where its run starts and its run-in.
+    pub fn start(&self) -> Start {
+        Start {
+            x_start: self.x_start,
+            run_in: self.run_in,
+        }
+    }
+
     /// Validates the settings and prepares the model.
     pub fn new(s: &ModelSettings) -> Result<Self, SimError> {
         Self::with_shared(s, &SharedParts::new())
@@ -181,13 +221,7 @@ impl Simulator {
             rail.contact_shape(x_hi, 0),
             (x_hi - x_lo) / speed,
         );
-        let run_in = match s.run.run_in_m {
-            Some(r) => r,
-            None => match &s.section.spans_m {
-                Some(sp) => sp.iter().copied().fold(0.0, f64::max),
-                None => s.section.regular_span_m,
-            },
-        };
+        let run_in = run_in(s);
         let xs = |n: usize| x_start + speed * dt * n as f64;
         let first = (0..=steps)
             .find(|&n| xs(n) >= window.0 - 1e-9)

@@ -256,7 +256,7 @@ pub fn check_record(
         dir.display(),
         finished
             .iter()
-            .map(|(c, f)| format!("{f} of `{c}`"))
+            .map(|(c, f)| made_by(dir, c, f))
             .collect::<Vec<_>>()
             .join(", "),
         shown.join("; "),
@@ -266,6 +266,18 @@ pub fn check_record(
             String::new()
         }
     )))
+}
+
+/// "summary.json of `montecarlo` (made by `ocrtol montecarlo …`)": a finished result in words.
+fn made_by(dir: &Path, command: &str, json: &str) -> String {
+    let line = std::fs::read(dir.join(json))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|v| v.get("command_line")?.as_str().map(str::to_string));
+    match line {
+        Some(l) => format!("{json} of `{command}`, made by `{l}`"),
+        None => format!("{json} of `{command}`"),
+    }
 }
 
 /// Refuses (exit code 2) to replace the finished `json` of `command` in `dir` when its

@@ -31,8 +31,14 @@ pub fn simulate(
     progress: bool,
 ) -> Result<SimulateReport, AppError> {
     let t0 = Instant::now();
-    let start = crate::sim::start(&study.model())?;
-    let body = crate::results::resolved::resolved_body(study, Some(start));
+    // the model and the offsets first (bad offsets leave no folder), then the folder's checks
+    // before the run
+    let sim = Simulator::new(&study.model())?;
+    let (offsets, source) = match offsets {
+        Some(f) => (section_offsets(&sim, &f)?, Some(f.path)),
+        None => (vec![0.0; sim.supports()], None),
+    };
+    let body = crate::results::resolved::resolved_body(study, Some(sim.start()));
     let hash = crate::results::resolved::fnv_hex(&body);
     let rd = match out {
         Some(dir) => Some(run_dir::take(
@@ -48,11 +54,6 @@ pub fn simulate(
             },
         )?),
         None => None,
-    };
-    let sim = Simulator::new(&study.model())?;
-    let (offsets, source) = match offsets {
-        Some(f) => (section_offsets(&sim, &f)?, Some(f.path)),
-        None => (vec![0.0; sim.supports()], None),
     };
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

@@ -354,8 +354,8 @@ fn read_back_as_written<T: Serialize + DeserializeOwned>(path: &Path) {
 
 /// Source: issue 19, item 4 (the report reads the result files typed, so a renamed field is a
 /// compile error, not a missing number).
-/// Setup: `tolerance` (300 samples of the paper study) and `montecarlo --rare-events` (20
-/// samples per σ) into one folder; each ends by writing the report.
+/// Setup: `tolerance` and `montecarlo --rare-events` (300 samples of the paper study: one
+/// study, as a shared folder requires) into one folder; each ends by writing the report.
 /// Goal: tolerance.json read as `ToleranceFile` and summary.json as `McSummary` (the types the
 /// report reads), written again, are the same JSON: the types and the files agree field by
 /// field, lengths in mm read as metres and written back included; the report of the folder is
@@ -370,7 +370,7 @@ fn typed_results_read_back_as_written() {
         "montecarlo",
         PAPER_STUDY,
         "--samples",
-        "20",
+        "300",
         "--rare-events",
         "--out",
         o,

@@ -72,7 +72,8 @@ fn different_study_is_not_replaced_without_force_same_study_is() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(read(&d.join("samples.csv")), csv);
 
-    // Another command's result lives beside it.
+    // Another command's run of a different study (400 samples, the study's σ list): refused
+    // too, before any work, naming the keys that differ.
     let (code, _, err) = run(&[
         "-q",
         "tolerance",
@@ -83,15 +84,18 @@ fn different_study_is_not_replaced_without_force_same_study_is() {
         "--out",
         d.to_str().unwrap(),
     ]);
-    assert_eq!(code, 0, "{err}");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("errors.samples: 20 there, 400 for this run"),
+        "{err}"
+    );
     assert_eq!(read(&d.join("samples.csv")), csv);
-    assert!(d.join("tolerance.json").exists());
+    assert!(!d.join("tolerance.json").exists());
 
     // --force replaces the different study.
     let (code, _, err) = mc(&d, "25", "3", &["--force"]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(json(&d.join("summary.json"))["cases"][0]["samples"], 25);
-    assert!(d.join("tolerance.json").exists());
     assert!(!d.join(".partial-montecarlo").exists());
     assert!(!d.join(".lock").exists());
 }
@@ -262,6 +266,23 @@ fn second_run_on_a_folder_in_use_exits_2_and_stale_lock_is_taken_over() {
     std::fs::write(&lock, format!("{pid}\n")).unwrap();
     let (code, _, err) = mc(&d, "20", "3", &["--force"]);
     assert_eq!(code, 0, "{err}");
+    assert!(!lock.exists());
+    // with a note (issue 20, row 8)
+    assert!(
+        err.contains(&format!("(pid {pid} is not running): taken over")),
+        "{err}"
+    );
+
+    // An empty lock older than 5 s (a run killed before it wrote its pid) is taken over too.
+    std::fs::write(&lock, "").unwrap();
+    let aged = std::process::Command::new("touch")
+        .args(["-d", "1 minute ago", lock.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(aged.success());
+    let (code, _, err) = mc(&d, "20", "3", &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("(it is empty): taken over"), "{err}");
     assert!(!lock.exists());
 }
 

@@ -1,0 +1,219 @@
+//! Source: issue 20, rows 1, 2, 3 and 8 of its table ("write probe follows a symlink", "a kill
+//! during the final move loses the earlier result", "a different study's run leaves a mixed
+//! folder", "Ctrl-C") and items 1, 2, 3 and 6 of "What to build".
+//! Setup: the `ocrtol` binary on the bundled paper study with few samples: a folder seeded with
+//! symlinks at every name a run creates (the old write probe, the temporary folder, a
+//! temporary file, a result); a `montecarlo` rerun killed (test hook `OCRTOL_FAULT_AT_RENAME`,
+//! an abort like a kill) just before each rename of its final move in turn; a `tolerance` run
+//! of another speed into a `montecarlo` folder; SIGINT during a `montecarlo` run.
+//! Goal: no symlink's target is written or created; after a kill at any rename the folder holds
+//! a complete result (summary.json readable, complete, and every file of the result present),
+//! the next command completes the move and samples.csv equals the uninterrupted run's; the run
+//! of another study is refused before any work, naming the key with both values, leaving every
+//! file unchanged, and `--force` replaces the other study's results; SIGINT exits 130 saying
+//! what is kept, releases the lock, keeps the finished cases, a rerun without `--resume`
+//! refuses to discard them, and `--resume` says how many it kept.
+
+use crate::common::{PAPER_STUDY, paper_study_with, run, tmpdir};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// Every file of `dir` (not its hidden entries) with its bytes.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .filter(|e| e.file_type().unwrap().is_file())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .map(|n| {
+            let b = std::fs::read(dir.join(&n)).unwrap();
+            (n, b)
+        })
+        .collect()
+}
+
+fn mc_args<'a>(out: &'a str, samples: &'a str, sigma: &'a str) -> Vec<&'a str> {
+    vec![
+        "-q",
+        "montecarlo",
+        PAPER_STUDY,
+        "--samples",
+        samples,
+        "--sigma-mm",
+        sigma,
+        "--no-report",
+        "--out",
+        out,
+    ]
+}
+
+#[test]
+fn no_write_follows_a_symlink_or_leaves_the_folder() {
+    let d = tmpdir("symlinks");
+    let (out, outside) = (d.join("out"), d.join("outside"));
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::create_dir_all(&outside).unwrap();
+    let victim = d.join("VICTIM");
+    std::fs::write(&victim, "keep me").unwrap();
+    let link = |target: &Path, name: &str| std::os::unix::fs::symlink(target, out.join(name));
+    link(&victim, ".ocrtol-write-test").unwrap();
+    link(&victim, "indicators.json").unwrap();
+    link(&d.join("CREATED"), "contact_force.csv.partial").unwrap();
+    link(&outside, ".partial-simulate").unwrap();
+    let o = out.to_str().unwrap();
+    // --force: the linked indicators.json cannot be read as a result, so it counts as another
+    // study's
+    let (code, _, err) = run(&["-q", "simulate", PAPER_STUDY, "--out", o, "--force"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+    assert!(!d.join("CREATED").exists(), "a file was created outside");
+    assert_eq!(
+        std::fs::read_dir(&outside).unwrap().count(),
+        0,
+        "written outside"
+    );
+    let ind = std::fs::symlink_metadata(out.join("indicators.json")).unwrap();
+    assert!(ind.is_file(), "the result replaced the link, as a file");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_kill_at_every_rename_of_the_move_keeps_a_complete_result() {
+    let d = tmpdir("killswap");
+    let o = d.to_str().unwrap();
+    let (code, _, err) = run(&mc_args(o, "20", "3"));
+    assert_eq!(code, 0, "{err}");
+    let first = files(&d);
+    let mut k = 1;
+    loop {
+        let st = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
+            .args(mc_args(o, "20", "3"))
+            .env("OCRTOL_FAULT_AT_RENAME", k.to_string())
+            .output()
+            .unwrap();
+        if st.status.success() {
+            break; // k is past the last rename: the run finished
+        }
+        assert!(st.status.code().is_none(), "k = {k}: not killed: {st:?}");
+        // at this instant: a complete result, every file of it present
+        let now = files(&d);
+        let sum: serde_json::Value = serde_json::from_slice(&now["summary.json"]).unwrap();
+        assert_eq!(sum["complete"], true, "k = {k}");
+        for name in first.keys() {
+            assert!(now.contains_key(name), "k = {k}: {name} missing");
+        }
+        assert_eq!(now["samples.csv"], first["samples.csv"], "k = {k}");
+        // the next command completes the interrupted move
+        let (code, _, err) = run(&["report", o]);
+        assert_eq!(code, 0, "k = {k}: {err}");
+        assert!(!d.join(".partial-montecarlo").exists(), "k = {k}");
+        k += 1;
+        assert!(k < 40, "the move never finished");
+    }
+    assert!(k > 5, "only {k} renames: the hook did not fire");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn another_study_is_refused_before_any_work_and_force_replaces_it() {
+    let d = tmpdir("mixed");
+    let o = d.join("f");
+    let o = o.to_str().unwrap();
+    // 300 samples: the tolerance run below certifies the paper limits with them
+    let (code, _, err) = run(&mc_args(o, "300", "3"));
+    assert_eq!(code, 0, "{err}");
+    let other = paper_study_with(&d, "b.toml", "speed_kmh = 130.0", "speed_kmh = 100.0");
+    let before = files(Path::new(o));
+    let tol = [
+        "-q",
+        "tolerance",
+        other.to_str().unwrap(),
+        "--samples",
+        "300",
+        "--no-report",
+        "--out",
+        o,
+    ];
+    let t0 = Instant::now();
+    let (code, _, err) = run(&tol);
+    assert_eq!(code, 2, "{err}");
+    assert!(t0.elapsed() < Duration::from_secs(5), "refused late");
+    for m in ["run.speed_kmh", "130", "100", "summary.json", "--force"] {
+        assert!(err.contains(m), "{m:?} not in {err}");
+    }
+    assert_eq!(files(Path::new(o)), before, "a file changed");
+    assert!(!Path::new(o).join(".partial-tolerance").exists());
+    let mut forced = tol.to_vec();
+    forced.push("--force");
+    let (code, _, err) = run(&forced);
+    assert_eq!(code, 0, "{err}");
+    let after = files(Path::new(o));
+    assert!(after.contains_key("tolerance.json"));
+    assert!(
+        !after.contains_key("summary.json"),
+        "the other study's result kept"
+    );
+    let rec = String::from_utf8_lossy(&after["study.resolved.toml"]).into_owned();
+    assert!(rec.contains("speed_kmh = 100.0"), "{rec}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn sigint_keeps_the_finished_cases_and_resume_says_so() {
+    let d = tmpdir("sigint");
+    let o = d.to_str().unwrap();
+    let args = mc_args(o, "2000", "0,1,2,3,4,5,6,7,8,9");
+    let child = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
+        .args(&args)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let progress = d.join(".partial-montecarlo/progress.json");
+    let t0 = Instant::now();
+    let has_case = || {
+        std::fs::read(&progress)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .is_some_and(|v| v["cases"].as_array().is_some_and(|c| !c.is_empty()))
+    };
+    while !has_case() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no case finished");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("of 10 σ cases kept") && err.contains("--resume"),
+        "{err}"
+    );
+    assert!(!d.join(".lock").exists(), "lock left");
+    assert!(progress.exists(), "finished cases removed");
+    // a fresh run would discard them: refused
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("of 10 σ cases") && err.contains("--resume"),
+        "{err}"
+    );
+    let mut resume = args.clone();
+    resume.push("--resume");
+    let (code, _, err) = run(&resume);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("--resume: ") && err.contains("of 10 σ cases kept"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -344,6 +344,18 @@ pub(crate) struct Want<'a> {
 /// interrupted run that `--resume` could continue. The temporary folder is emptied unless
 /// `resume`.
 pub(crate) fn take(dir: &Path, want: Want<'_>) -> Result<RunDir, AppError> {
+    let work = work_dir(dir, want.command);
+    if let Some(k) = want.keep.as_ref().filter(|_| want.resume && !want.force)
+        && !work.join(k.file).exists()
+    {
+        // before the folder is created: a mistyped --out leaves nothing behind
+        return Err(AppError::BadInput(format!(
+            "--resume: there is no interrupted `{}` run to resume ({} is missing). Run without \
+             --resume, or add --force to start afresh",
+            want.command,
+            work.join(k.file).display()
+        )));
+    }
     ensure_writable_dir(dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     let lock = lock(dir)?;
@@ -353,7 +365,6 @@ pub(crate) fn take(dir: &Path, want: Want<'_>) -> Result<RunDir, AppError> {
         None => Vec::new(),
     };
     check_own(dir, want.command, want.json, want.identity, want.force)?;
-    let work = work_dir(dir, want.command);
     if want.resume {
         check_real_dir(&work)?;
     } else {

@@ -215,5 +215,12 @@ fn sigint_keeps_the_finished_cases_and_resume_says_so() {
         err.contains("--resume: ") && err.contains("of 10 σ cases kept"),
         "{err}"
     );
+    // --resume into a folder that does not exist creates none (a debt of issue 19)
+    let none = d.join("none");
+    let mut args = mc_args(none.to_str().unwrap(), "20", "3");
+    args.push("--resume");
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 2, "{err}");
+    assert!(!none.exists(), "an empty folder was left");
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -522,6 +522,9 @@ impl RunDir {
             .copied()
             .filter(|n| !written.iter().any(|m| m == n))
             .chain(self.replaces.iter().copied().filter(|f| *f != json))
+            // the report of the replaced study's results (a new one is written unless
+            // --no-report)
+            .chain((!self.replaces.is_empty()).then_some("report.html"))
             .collect();
         super::remove_stale(&self.dir, &old)?;
         remove_work(&self.work)?;

@@ -122,11 +122,17 @@ fn another_study_is_refused_before_any_work_and_force_replaces_it() {
     let d = tmpdir("mixed");
     let o = d.join("f");
     let o = o.to_str().unwrap();
-    // 300 samples: the tolerance run below certifies the paper limits with them
-    let (code, _, err) = run(&mc_args(o, "300", "3"));
+    // 300 samples: the tolerance run below certifies the paper limits with them; with the
+    // report
+    let with_report: Vec<&str> = mc_args(o, "300", "3")
+        .into_iter()
+        .filter(|a| *a != "--no-report")
+        .collect();
+    let (code, _, err) = run(&with_report);
     assert_eq!(code, 0, "{err}");
     let other = paper_study_with(&d, "b.toml", "speed_kmh = 130.0", "speed_kmh = 100.0");
     let before = files(Path::new(o));
+    assert!(before.contains_key("report.html"));
     let tol = [
         "-q",
         "tolerance",
@@ -156,6 +162,7 @@ fn another_study_is_refused_before_any_work_and_force_replaces_it() {
         !after.contains_key("summary.json"),
         "the other study's result kept"
     );
+    assert!(!after.contains_key("report.html"), "its report kept");
     let rec = String::from_utf8_lossy(&after["study.resolved.toml"]).into_owned();
     assert!(rec.contains("speed_kmh = 100.0"), "{rec}");
     std::fs::remove_dir_all(&d).unwrap();

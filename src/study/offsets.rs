@@ -2,12 +2,16 @@
 //! forms: one number [mm] per line, one line per support from support 0; or a CSV with the
 //! header `support,offset_mm` or `x_m,offset_mm` (an `x_m` matching its support within
 //! [`X_MATCH_M`]) whose rows give every support once, in any order. Blank lines and `#` comments
-//! are skipped; each value is finite and within ±1000 mm; the end supports are 0.
+//! are skipped; each value is finite and within ±1000 mm; the end supports are 0. A leading
+//! UTF-8 byte order mark is skipped; lines may end in LF, CRLF or CR.
 //!
 //! Pure: the file's text and the support positions in, offsets in metres out. Every error names
 //! the line (counted from 1), the support (counted from 0) and the value.
 
 use crate::sim::system::MAX_OFFSET_M;
+
+/// The UTF-8 byte order mark that some programs write at the start of a text file.
+const BOM: char = '\u{feff}';
 
 /// How far a CSV `x_m` may lie from its support [m].
 pub const X_MATCH_M: f64 = 0.1;
@@ -226,8 +230,12 @@ struct Row<'a> {
     text: &'a str,
 }
 
+/// The rows of `text`: a leading byte order mark (an Excel "CSV UTF-8" export) skipped, lines
+/// ended by LF, CRLF or a lone CR (classic Mac).
 fn rows(text: &str) -> impl Iterator<Item = Row<'_>> {
-    text.lines()
+    let text = text.strip_prefix(BOM).unwrap_or(text);
+    text.split('\n')
+        .flat_map(|l| l.strip_suffix('\r').unwrap_or(l).split('\r'))
         .enumerate()
         .map(|(i, l)| Row {
             line: i + 1,
@@ -469,6 +477,29 @@ mod tests {
         let c = c.unwrap();
         assert_eq!(c.offsets_m, a.offsets_m);
         assert_eq!(c.lines, vec![4, 3, 6, 5]);
+    }
+
+    #[test]
+    fn a_byte_order_mark_and_crlf_or_cr_line_ends_read_as_plain_lines() {
+        // Source: issue 20 row 9 (an Excel export: `"\u{feff}0" is not a number`).
+        let plain = parse_offsets("# s\n0\n\n1.5\n-2\n0\n", &X).unwrap();
+        for t in [
+            "\u{feff}# s\r\n0\r\n\r\n1.5\r\n-2\r\n0\r\n",
+            "\u{feff}# s\r0\r\r1.5\r-2\r0",
+        ] {
+            assert_eq!(parse_offsets(t, &X).unwrap(), plain, "{t:?}");
+        }
+        let csv = "\u{feff}support,offset_mm\r\n0,0\r\n1,1.5\r\n2,-2\r\n3,0\r\n";
+        assert_eq!(parse_offsets(csv, &X).unwrap().offsets_m, plain.offsets_m);
+        let x = "\u{feff}x_m,offset_mm\r\n0,0\r\n8,1.5\r\n16,-2\r\n24,0\r\n";
+        assert_eq!(parse_offsets(x, &X).unwrap().offsets_m, plain.offsets_m);
+        // line numbers count CRLF once
+        assert_eq!(
+            e("0\r\n1\r\nx\r\n0\r\n"),
+            "line 3 (support 2): \"x\" is not a number (offset in mm)"
+        );
+        // a byte order mark is skipped only at the start
+        assert!(e("0\n\u{feff}1\n2\n0\n").starts_with("line 2 (support 1)"));
     }
 
     #[test]

@@ -9,4 +9,5 @@ mod simulate_offsets;
 mod simulate_outputs;
 mod simulate_progress;
 mod spans;
+mod survey_text;
 mod tolerance;

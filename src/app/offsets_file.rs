@@ -5,8 +5,8 @@
 use std::io::Read;
 use std::path::Path;
 
-use super::AppError;
-use crate::study::offsets::{SupportOffsets, parse_offsets};
+use super::{AppError, offset_mm};
+use crate::study::offsets::{METRES_SUSPECT_MM, SupportOffsets, looks_like_metres, parse_offsets};
 
 /// Largest offsets file read [bytes]: 16 MiB, thousands of times a survey of a long section.
 pub const MAX_OFFSETS_FILE_BYTES: u64 = 16 << 20;
@@ -60,11 +60,26 @@ pub(crate) fn read_at_most(r: impl Read, bound: u64) -> std::io::Result<Option<S
 }
 
 impl OffsetsFile {
-    /// The offsets of a section with supports at `support_x` [m]; errors name the file.
+    /// The offsets of a section with supports at `support_x` [m]; errors name the file. A
+    /// survey that looks like metres ([`looks_like_metres`]) gets a warning on stderr (also
+    /// with `--quiet`), and the run continues.
     pub(crate) fn parse(&self, support_x: &[f64]) -> Result<SupportOffsets, AppError> {
-        parse_offsets(&self.text, support_x)
-            .map_err(|e| AppError::BadInput(format!("offsets file {}: {e}", self.path)))
+        let offsets = parse_offsets(&self.text, support_x)
+            .map_err(|e| AppError::BadInput(format!("offsets file {}: {e}", self.path)))?;
+        if let Some(largest) = looks_like_metres(&offsets.offsets_m) {
+            eprintln!("{}", metres_warning(&self.path, largest));
+        }
+        Ok(offsets)
     }
+}
+
+/// The warning about a survey that looks like metres, its largest |offset| `largest` [m].
+fn metres_warning(path: &str, largest: f64) -> String {
+    format!(
+        "warning: every offset is below {METRES_SUSPECT_MM} mm in magnitude; offsets are in mm, \
+         these look like metres (offsets file {path}: the largest is {} mm)",
+        offset_mm(largest)
+    )
 }
 
 #[cfg(test)]

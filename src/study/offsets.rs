@@ -223,6 +223,17 @@ pub fn parse_offsets(text: &str, support_x: &[f64]) -> Result<SupportOffsets, Of
     Ok(SupportOffsets { offsets_m, lines })
 }
 
+/// Below this magnitude [mm] every offset of a survey looks like a survey written in metres.
+pub const METRES_SUSPECT_MM: f64 = 0.5;
+
+/// The largest |offset| [m] of `offsets_m` [m] when every offset is below
+/// [`METRES_SUSPECT_MM`] in magnitude and not every one is 0: a survey that was most likely
+/// written in metres (docs/assumptions.md); None otherwise.
+pub fn looks_like_metres(offsets_m: &[f64]) -> Option<f64> {
+    let largest = offsets_m.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    (largest > 0.0 && largest < METRES_SUSPECT_MM * 1e-3).then_some(largest)
+}
+
 /// A line of the file that holds something: its number (from 1) and its text without comment.
 #[derive(Debug, Clone, Copy)]
 struct Row<'a> {
@@ -500,6 +511,21 @@ mod tests {
         );
         // a byte order mark is skipped only at the start
         assert!(e("0\n\u{feff}1\n2\n0\n").starts_with("line 2 (support 1)"));
+    }
+
+    #[test]
+    fn a_survey_below_half_a_millimetre_looks_like_metres() {
+        // Source: issue 20 row 7 (a survey in metres passed without a word).
+        let m = |t: &str| looks_like_metres(&parse_offsets(t, &X).unwrap().offsets_m);
+        let near =
+            |got: Option<f64>, want: f64| got.is_some_and(|g| (g * 1e3 - want).abs() < 1e-12);
+        assert!(near(m("0\n0.012\n-0.004\n0\n"), 0.012));
+        assert!(near(m("0\n-0.4999\n0\n0\n"), 0.4999));
+        assert_eq!(m("0\n0.5\n0\n0\n"), None);
+        assert_eq!(m("0\n-0.5\n0.1\n0\n"), None);
+        assert_eq!(m("0\n12\n-4\n0\n"), None);
+        // the nominal section (every offset 0) is a survey of its own
+        assert_eq!(m("0\n0\n0\n0\n"), None);
     }
 
     #[test]

@@ -9,5 +9,6 @@ mod simulate_offsets;
 mod simulate_outputs;
 mod simulate_progress;
 mod spans;
+mod survey_in_metres;
 mod survey_text;
 mod tolerance;

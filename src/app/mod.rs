@@ -4,6 +4,7 @@
 pub mod asbuilt;
 mod bars;
 pub mod check;
+pub mod input_file;
 pub mod montecarlo;
 pub mod offsets_file;
 pub mod report;
@@ -141,9 +142,7 @@ impl From<SimError> for AppError {
 
 /// Reads, parses and validates a study file.
 pub fn load_study(path: &Path) -> Result<Study, AppError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        AppError::BadInput(format!("cannot read study file {}: {e}", path.display()))
-    })?;
+    let text = input_file::read_capped(path, "study file", input_file::MAX_STUDY_FILE_BYTES)?;
     let study = Study::from_toml(&text)
         .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
     study

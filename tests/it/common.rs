@@ -102,6 +102,33 @@ pub fn run(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Runs the `ocrtol` binary as [`run`] does, killing it after `limit_s` seconds (then
+/// panics): for inputs that used to hang or fill the memory.
+pub fn run_within(limit_s: u64, args: &[&str]) -> (i32, String, String) {
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(limit_s);
+    while child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("{args:?}: still running after {limit_s} s, killed");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let o = child.wait_with_output().unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
 /// Checks that the `units` map of a JSON result file names every number in it: each numeric
 /// value's key, or the key of an object or list holding it, must be a key of `units`.
 pub fn assert_units_cover(v: &serde_json::Value, file: &str) {

@@ -1,5 +1,5 @@
 //! regression
-mod offsets_file_size_bounded;
+mod input_files_size_bounded;
 mod ramp_start_not_contact_loss;
 mod raw_window_ignores_touch_after_window;
 mod snapshot_pantograph_layout;

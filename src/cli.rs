@@ -27,8 +27,8 @@ pub struct RunArgs {
     /// Print the answer as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 256 or the machine's cores if more (default: all cores).
+    #[arg(long, value_parser = threads)]
     pub threads: Option<usize>,
     /// Replace the finished result of a different study in the output folder.
     #[arg(long)]
@@ -100,8 +100,8 @@ pub struct MontecarloArgs {
     /// importance sampling on the affine map (normal errors only).
     #[arg(long)]
     pub rare_events: bool,
-    /// Importance-sampling draws per σ and limit (with --rare-events).
-    #[arg(long, default_value_t = 10_000, requires = "rare_events")]
+    /// Importance-sampling draws per σ and limit, 1 to 1 000 000 (with --rare-events).
+    #[arg(long, default_value_t = 10_000, requires = "rare_events", value_parser = is_samples)]
     pub is_samples: usize,
     /// Output, threads, report.
     #[command(flatten)]
@@ -211,4 +211,51 @@ fn number(s: &str) -> Result<f64, String> {
     s.trim()
         .parse::<f64>()
         .map_err(|_| format!("{s:?} is not a number"))
+}
+
+/// The most `--threads` on a machine with fewer cores: the results are the same for any count,
+/// and past the cores more threads only cost (on the 2-core development machine a 200-sample
+/// `montecarlo` took 2.0 s with 2 or 256 threads, 9 to 14 s with 1024).
+pub const MAX_THREADS: usize = 256;
+
+/// The most `--threads`: [`MAX_THREADS`], or the machine's cores where it has more.
+pub fn max_threads() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, std::num::NonZeroUsize::get)
+        .max(MAX_THREADS)
+}
+
+/// The most `--is-samples`: 100 times the default, so a standard error 10 times smaller. A draw
+/// costs 50 to 90 µs per σ and limit on one core of the paper study (10⁶ draws: 90 s) and holds
+/// 16 bytes until the estimate; 10⁹ draws, as tried, would take a day per σ and 16 GB.
+pub const MAX_IS_SAMPLES: usize = 1_000_000;
+
+/// `--threads`: a count from 1 to [`max_threads`].
+fn threads(s: &str) -> Result<usize, String> {
+    count_within(
+        s,
+        max_threads(),
+        "the results are the same for any count; threads beyond the cores only slow the run",
+    )
+}
+
+/// `--is-samples`: a count from 1 to [`MAX_IS_SAMPLES`].
+fn is_samples(s: &str) -> Result<usize, String> {
+    count_within(
+        s,
+        MAX_IS_SAMPLES,
+        "10⁶ draws already take about a minute per σ and limit on one core",
+    )
+}
+
+/// A whole number from 1 to `max`; the error gives the range and `why` it ends there.
+fn count_within(s: &str, max: usize, why: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a whole number from 1 to {max}"))?;
+    if !(1..=max).contains(&n) {
+        return Err(format!("{n} is not within 1 to {max} ({why})"));
+    }
+    Ok(n)
 }

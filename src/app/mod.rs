@@ -248,14 +248,10 @@ pub(crate) fn print_json<T: Serialize>(value: &T) {
     );
 }
 
-/// Sets the worker threads of the run (`--threads`).
+/// Sets the worker threads of the run (`--threads`, 1 to [`crate::cli::max_threads`] as the
+/// command line checks them).
 fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
     if let Some(t) = threads {
-        if t == 0 {
-            return Err(AppError::BadInput(
-                "--threads = 0: must be at least 1".into(),
-            ));
-        }
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()

@@ -3,6 +3,7 @@ mod asbuilt;
 mod bad_input;
 mod check;
 mod montecarlo;
+mod option_ranges;
 mod quiet_and_messages;
 mod rare_events;
 mod simulate_offsets;

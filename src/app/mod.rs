@@ -4,6 +4,7 @@
 pub mod asbuilt;
 mod bars;
 pub mod check;
+pub mod input_file;
 pub mod interrupt;
 pub mod montecarlo;
 pub mod offsets_file;
@@ -142,9 +143,7 @@ impl From<SimError> for AppError {
 
 /// Reads, parses and validates a study file.
 pub fn load_study(path: &Path) -> Result<Study, AppError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        AppError::BadInput(format!("cannot read study file {}: {e}", path.display()))
-    })?;
+    let text = input_file::read_capped(path, "study file", input_file::MAX_STUDY_FILE_BYTES)?;
     let study = Study::from_toml(&text)
         .map_err(|e| AppError::BadInput(format!("{}: {e}", path.display())))?;
     study
@@ -250,14 +249,10 @@ pub(crate) fn print_json<T: Serialize>(value: &T) {
     );
 }
 
-/// Sets the worker threads of the run (`--threads`).
+/// Sets the worker threads of the run (`--threads`, 1 to [`crate::cli::max_threads`] as the
+/// command line checks them).
 fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
     if let Some(t) = threads {
-        if t == 0 {
-            return Err(AppError::BadInput(
-                "--threads = 0: must be at least 1".into(),
-            ));
-        }
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()

@@ -72,10 +72,52 @@ pub enum ModelError {
     },
 }
 
-pub(crate) fn invalid(key: &str, value: impl std::fmt::Display, why: &str) -> ModelError {
+/// A value as an error message echoes it: numbers in short form ([`crate::units::short`]:
+/// `1e308`, not 309 digits), text as it is.
+pub trait Shown {
+    /// The echo.
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        crate::units::short(*self)
+    }
+}
+
+impl Shown for str {
+    fn shown(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl Shown for String {
+    fn shown(&self) -> String {
+        self.clone()
+    }
+}
+
+impl<T: Shown + ?Sized> Shown for &T {
+    fn shown(&self) -> String {
+        (**self).shown()
+    }
+}
+
+macro_rules! shown_integers {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_integers!(i32, i64, u32, u64, usize);
+
+pub(crate) fn invalid(key: &str, value: impl Shown, why: &str) -> ModelError {
     ModelError::Invalid {
         key: key.to_string(),
-        value: value.to_string(),
+        value: value.shown(),
         why: why.to_string(),
     }
 }

@@ -94,12 +94,43 @@ pub fn run_extent(s: &ModelSettings, section: &Section) -> Result<RunExtent, Mod
         StopAt::LastSupport => len,
     };
     let steps = ((x_end - x_start) / (speed * dt) - 1e-9).ceil().max(1.0);
+    check_run_in_and_ramp(&s.run, len, (x_end - x_start) / speed)?;
     Ok(RunExtent {
         window,
         x_start,
         x_end,
         steps,
     })
+}
+
+/// Refuses a run-in longer than the section `len` [m] (no loss could count before the window
+/// end) and a `ramp` start whose ramp outlasts the run of `duration` [s] (the uplift would never
+/// reach F0: every force 0 N at `ramp_s = 1e308`, issue 20).
+fn check_run_in_and_ramp(run: &RunSettings, len: f64, duration: f64) -> Result<(), ModelError> {
+    if let Some(r) = run.run_in_m
+        && r > len
+    {
+        return Err(invalid(
+            "run.run_in_m",
+            r,
+            &format!(
+                "must not exceed the section length {} m",
+                crate::units::short(len)
+            ),
+        ));
+    }
+    if run.start == StartProcedure::Ramp && run.ramp_s > duration {
+        return Err(invalid(
+            "run.ramp_s",
+            run.ramp_s,
+            &format!(
+                "the uplift ramp of the ramp start must end within the run, which lasts {} s \
+                 (from x_start to the run's end at speed_kmh)",
+                crate::units::short((duration * 1e3).round() / 1e3)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A prepared simulator.

@@ -6,6 +6,7 @@
 
 use crate::model::{Mesh, ModelError, Section, SectionSettings, invalid};
 use crate::sim::{ModelSettings, run_extent};
+use crate::units::short;
 
 /// Most rail elements of a study's mesh: 50 000, about 28× the paper section's 1 810 (0.2 m
 /// elements on 362 m). Building the modal model takes about 18 kB per element (measured: 0.31 GB
@@ -107,7 +108,7 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
         let fit = up3(len / (MAX_ELEMENTS as f64 - stretches).max(1.0));
         return Err(invalid(
             "rail.element_length_m",
-            format!("{el} m"),
+            format!("{} m", short(el)),
             &format!(
                 "{} rail elements on the {len} m section exceed the budget of {MAX_ELEMENTS} \
                  elements per study (the model build would take about {}, {} kB per element); \
@@ -130,7 +131,7 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
             let v = up3(distance / (MAX_STEPS as f64 * run.dt()) * 3.6);
             (
                 "run.speed_kmh",
-                format!("{} km/h", run.speed_kmh),
+                format!("{} km/h", short(run.speed_kmh)),
                 format!(
                     "use speed_kmh ≥ {v} km/h at dt_ms = {} ms, or a larger dt_ms",
                     run.dt_ms
@@ -140,7 +141,7 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
             let v = up3(distance / (MAX_STEPS as f64 * run.speed()) * 1e3);
             (
                 "run.dt_ms",
-                format!("{} ms", run.dt_ms),
+                format!("{} ms", short(run.dt_ms)),
                 format!(
                     "use dt_ms ≥ {v} ms at speed_kmh = {} km/h, or a higher speed",
                     run.speed_kmh

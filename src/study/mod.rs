@@ -1,6 +1,7 @@
 //! Study files: one TOML file describes a whole study. Every key has the docs/model.md default, so a
 //! study file writes only what differs. Units are in the key names.
 
+pub mod bounds;
 pub mod budget;
 pub mod errors;
 pub mod offsets;
@@ -17,6 +18,21 @@ use crate::model::{
 };
 use crate::sim::{ModelSettings, RunSettings, WindowSettings};
 use spans::SpansSettings;
+
+/// Longest study name [characters]: the name becomes the results folder `reports/<name>/`
+/// (and `.partial-…` folders beside its files), and file systems allow 255 bytes per name.
+pub const MAX_NAME_LEN: usize = 100;
+
+/// `name` quoted as a message echoes it: at most 40 characters, then the count.
+fn short_name(name: &str) -> String {
+    let n = name.chars().count();
+    if n <= 40 {
+        format!("{name:?}")
+    } else {
+        let head: String = name.chars().take(40).collect();
+        format!("{head:?}… ({n} characters)")
+    }
+}
 
 /// The study-file format this version reads.
 pub const STUDY_FORMAT: u32 = 1;
@@ -122,6 +138,7 @@ impl Study {
             .into());
         }
         if self.name.is_empty()
+            || self.name.len() > MAX_NAME_LEN
             || !self
                 .name
                 .chars()
@@ -129,8 +146,11 @@ impl Study {
         {
             return Err(ModelError::Invalid {
                 key: "name".into(),
-                value: format!("{:?}", self.name),
-                why: "must be non-empty and use only letters, digits, '-' and '_'".into(),
+                value: short_name(&self.name),
+                why: format!(
+                    "must be 1 to {MAX_NAME_LEN} characters, only letters, digits, '-' and '_' \
+                     (it names the results folder)"
+                ),
             }
             .into());
         }
@@ -147,6 +167,7 @@ impl Study {
         if let Some(s) = &self.spans {
             s.validate()?;
         }
+        bounds::check(self)?;
         budget::check(&self.model())?;
         Ok(())
     }

@@ -52,11 +52,11 @@ pub mod mm_opt {
 }
 
 /// `v` as an error message or table echoes it: the shortest text that reads back as `v`, in
-/// plain digits from 1e-4 to below 1e6 and in scientific form beyond (`1e308`, not 309 digits;
+/// plain digits from 1e-5 to below 1e6 and in scientific form beyond (`1e308`, not 309 digits;
 /// `2.5e-7`), `NaN`, `inf`, `-inf`.
 pub fn short(v: f64) -> String {
     let a = v.abs();
-    if !v.is_finite() || a == 0.0 || (1e-4..1e6).contains(&a) {
+    if !v.is_finite() || a == 0.0 || (1e-5..1e6).contains(&a) {
         format!("{v}")
     } else {
         format!("{v:e}")
@@ -84,7 +84,7 @@ mod tests {
     }
 
     // What: the short echo of numbers in messages (issue 20: 1e308 was echoed as 309 digits).
-    // Goal: plain digits in [1e-4, 1e9), scientific beyond, each reading back as the number.
+    // Goal: plain digits in [1e-5, 1e6), scientific beyond, each reading back as the number.
     #[test]
     fn short_numbers_read_back_and_stay_short() {
         for (v, t) in [
@@ -96,6 +96,8 @@ mod tests {
             (2.35e-3, "0.00235"),
             (4.2468e-6, "4.2468e-6"),
             (400e3, "400000"),
+            (1e-5, "0.00001"),
+            (1e6, "1e6"),
             (6.9e10, "6.9e10"),
             (f64::NAN, "NaN"),
             (f64::NEG_INFINITY, "-inf"),

@@ -47,6 +47,10 @@ pub struct CheckReport {
     pub resolved: Study,
     /// Supports (counted from 0 in messages).
     pub supports: usize,
+    /// Flanges of the section.
+    pub flanges: usize,
+    /// Plausibility warnings ([`Study::warnings`]).
+    pub warnings: Vec<String>,
     /// Section length [m].
     pub section_m: f64,
     /// Start of the contact point [m].
@@ -145,6 +149,8 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
     Ok(CheckReport {
         resolved,
         supports: sim.supports(),
+        flanges: sim.rail.section.flange_x.len(),
+        warnings: study.warnings(),
         section_m: sim.rail.section.length(),
         x_start_m: sim.x_start,
         run_in_m: sim.run_in,
@@ -173,10 +179,11 @@ pub fn check_text(path: &Path, r: &CheckReport) -> String {
     );
     let _ = writeln!(
         t,
-        "# section {:.3} m, {} supports (counted from 0: 0–{})",
+        "# section {:.3} m, {} supports (counted from 0: 0–{}), {} flanges",
         r.section_m,
         r.supports,
-        r.supports - 1
+        r.supports - 1,
+        r.flanges
     );
     let _ = writeln!(
         t,
@@ -234,10 +241,14 @@ fn human(s: f64) -> String {
     }
 }
 
-/// `ocrtol check`: validates the study and prints what it resolves to.
+/// `ocrtol check`: validates the study and prints what it resolves to; its plausibility
+/// warnings go to stderr, with `--quiet` too.
 pub fn command(study: &Path, quiet: bool) -> Result<(), AppError> {
     let s = super::load_study(study)?;
     let r = check(&s)?;
+    for w in &r.warnings {
+        eprintln!("warning: {}: {w}", study.display());
+    }
     if !quiet {
         print!("{}", check_text(study, &r));
     }

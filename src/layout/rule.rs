@@ -13,6 +13,7 @@ use serde::Serialize;
 use crate::model::{ModelError, Section, invalid};
 use crate::study::Study;
 use crate::study::spans::{SpansSettings, Values};
+use crate::units::short;
 
 /// Keys a span study may not set through `parameters` or `cases`: the layout rule owns them.
 pub const RULE_KEYS: &[&str] = &[
@@ -55,10 +56,11 @@ impl Case {
     pub fn describe(&self) -> String {
         let mut s = format!(
             "span_m = {} m, speed_kmh = {} km/h",
-            self.span_m, self.speed_kmh
+            short(self.span_m),
+            short(self.speed_kmh)
         );
         for (k, v) in &self.set {
-            s.push_str(&format!(", {k} = {v}"));
+            s.push_str(&format!(", {k} = {}", short(*v)));
         }
         format!("{s} ({})", self.origin)
     }

@@ -42,7 +42,7 @@ pub enum ModelError {
     /// A computed rail mode is not an eigenpair of (K, M) to the required accuracy.
     #[error(
         "rail mode {mode} at {freq_hz:.4} Hz: relative residual ‖Kφ − ω²Mφ‖/‖Kφ‖ = {residual:.3e} \
-         exceeds {limit:.0e}; the modal basis is not accurate enough (check the rail's stiffness \
+         exceeds {limit:.1e}; the modal basis is not accurate enough (check the rail's stiffness \
          and mass settings, or use run.solver = \"banded\")"
     )]
     ModeResidual {

@@ -36,14 +36,60 @@ pub struct ModalBasis {
     pub phi: Vec<f64>,
     /// Band entries of the residual flexibility K⁻¹ − Φ Ω⁻² Φᵀ [m/N].
     pub residual: SymBand,
-    /// Relative residual ‖Kφⱼ − ω²ⱼMφⱼ‖₂ / ‖Kφⱼ‖₂ of each mode [-], at most
-    /// [`MAX_MODE_RESIDUAL`].
+    /// Relative residual ‖Kφⱼ − ω²ⱼMφⱼ‖₂ / ‖Kφⱼ‖₂ of each mode [-], at most its
+    /// [`mode_residual_limit`].
     pub eigen_residual: Vec<f64>,
+    /// Estimate of the largest eigenvalue of (K, M) [rad²/s²] ([`lambda_max_estimate`]).
+    pub lambda_max: f64,
 }
 
-/// Largest relative residual ‖Kφ − ω²Mφ‖₂ / ‖Kφ‖₂ a mode may have [-] (issue 6). Rounding
-/// alone gives ~1e-16 λ_max/λ: about 1e-11 for the paper rail's first mode (λ_max/λ₁ ≈ 3e6).
+/// Smallest bound of the relative residual ‖Kφ − ω²Mφ‖₂ / ‖Kφ‖₂ of a mode [-] (issue 6); the
+/// bound of mode j is the larger of this and [`ROUNDING_FACTOR`] ε λ_max/λⱼ
+/// ([`mode_residual_limit`]). Rounding alone gives ~1e-16 λ_max/λ: about 1e-11 for the paper
+/// rail's first mode (λ_max/λ₁ ≈ 3e6).
 pub const MAX_MODE_RESIDUAL: f64 = 1e-8;
+
+/// Multiple of the rounding level ε λ_max/λⱼ a mode's relative residual may reach [-] (issue
+/// 20). An eigenpair computed in floating point is exact for (K + δK, M + δM) with
+/// ‖δK‖ ~ ε‖K‖ at best, so its relative residual cannot be below ~ε λ_max/λⱼ, the condition
+/// of mode j: it grows with finer elements (λ_max ∝ 1/h²) and longer spans (smaller λ₁).
+/// Measured (docs/assumptions.md, assumption on the modal basis): among the modes whose
+/// residual exceeds 1e-9, the largest residual / (ε λ_max/λⱼ) is 36 (a flange without rotary
+/// inertia, mode 33 at 8.2 Hz: 1.05e-8), 23 with 40 m spans and 10 on the paper rail, so 1000
+/// leaves a margin of 28; a wrong eigenvalue (1e-6 relative) still fails the chain test of this
+/// module by a factor of 100.
+pub const ROUNDING_FACTOR: f64 = 1000.0;
+
+/// The bound of the relative residual of a mode with ω² = `omega2` in a pencil whose largest
+/// eigenvalue is about `lambda_max` [-].
+pub fn mode_residual_limit(lambda_max: f64, omega2: f64) -> f64 {
+    MAX_MODE_RESIDUAL.max(ROUNDING_FACTOR * f64::EPSILON * lambda_max / omega2)
+}
+
+/// Estimate of the largest eigenvalue of (K, M) [rad²/s²]: the largest row sum of |D K D|
+/// with D = diag(M)^(−1/2), Gershgorin's bound of the diagonally scaled K (within a small
+/// factor of λ_max for a consistent mass, whose scaled diagonal is 1). Cheap: one pass over
+/// the band.
+pub fn lambda_max_estimate(k: &SymBand, m: &SymBand) -> f64 {
+    let n = k.n();
+    let d: Vec<f64> = (0..n).map(|i| 1.0 / m.get(i, i).sqrt()).collect();
+    (0..n)
+        .map(|i| {
+            let lo = i.saturating_sub(k.kd());
+            let hi = (i + k.kd()).min(n - 1);
+            (lo..=hi)
+                .map(|j| (k.get(i, j) * d[i] * d[j]).abs())
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Most entries (modes × DOFs) of a modal basis: 30 million, 33× the paper rail's 255 × 3 622.
+/// The build holds Φ, KΦ and MΦ and their scratch, about 36 bytes per entry (measured: 0.68 GB
+/// at 1 090 modes × 17 400 DOFs, 40 m spans), so about 1.1 GB at the budget. Checked from the
+/// Sturm count, before any mode is solved: a 8 km section (1 000 supports, 5 588 modes × 80 000
+/// DOFs) took 14 GB and 2 min before (issue 20).
+pub const MAX_MODAL_ENTRIES: usize = 30_000_000;
 
 /// Modes solved together in SIMD lanes.
 const LANES: usize = 8;
@@ -84,7 +130,7 @@ struct Block {
 }
 
 /// Eigenpairs of (K, M) with ω < 2π `cutoff_hz`, at most `max_modes`, increasing. Fails if K
-/// is not positive definite, or if a mode's residual exceeds [`MAX_MODE_RESIDUAL`].
+/// is not positive definite, or if a mode's residual exceeds its [`mode_residual_limit`].
 pub fn modal_basis(
     k: &SymBand,
     m: &SymBand,
@@ -103,6 +149,7 @@ pub fn modal_basis(
     }
     let (lam_c, below_cut) = slicing::counts(k, m, &[lam_c])?[0];
     let total = below_cut.min(max_modes);
+    check_modal_budget(total, n, cutoff_hz)?;
     let slices = slicing::isolate(k, m, total, lam_c, n)?;
     let blocks = solve_slices(k, m, &slices)?;
     let mut omega2 = vec![0.0; total];
@@ -133,10 +180,31 @@ pub fn modal_basis(
         phi,
         residual: SymBand::zeros(n, k.kd()),
         eigen_residual,
+        lambda_max: lambda_max_estimate(k, m),
     };
-    check_mode_residuals(&basis.omega2, &basis.eigen_residual)?;
+    check_mode_residuals(&basis.omega2, &basis.eigen_residual, basis.lambda_max)?;
     basis.residual = residual_flexibility(&kf.selected_inverse(), &basis.phi, &basis.omega2);
     Ok(basis)
+}
+
+/// Refuses a basis of `modes` × `n` DOFs beyond [`MAX_MODAL_ENTRIES`], naming the cut-off.
+fn check_modal_budget(modes: usize, n: usize, cutoff_hz: f64) -> Result<(), ModelError> {
+    let entries = modes as f64 * n as f64;
+    if entries <= MAX_MODAL_ENTRIES as f64 {
+        return Ok(());
+    }
+    Err(super::invalid(
+        "run.modal_cutoff_hz",
+        format!("{} Hz", crate::units::short(cutoff_hz)),
+        &format!(
+            "{modes} rail modes below the cut-off × {n} degrees of freedom = {} entries of the \
+             modal basis exceed the budget of {MAX_MODAL_ENTRIES} (about {:.1} GB, 36 bytes per \
+             entry); lower modal_cutoff_hz, shorten the section or use run.solver = \"banded\" \
+             (docs/reference/study-file.md, size budgets)",
+            crate::units::short(entries),
+            entries * 36.0 / 1e9
+        ),
+    ))
 }
 
 /// Modes on each side that [`orthonormalise_neighbours`] couples. A mode computed alone carries
@@ -283,20 +351,23 @@ pub fn mode_residuals(k: &SymBand, m: &SymBand, basis: &ModalBasis) -> Vec<f64> 
     residuals_into(k, m, &basis.phi, &basis.omega2, &mut kx, &mut mx)
 }
 
-/// The residual check of issue 6: the first mode (from 1) whose relative residual
-/// `residual[j]` exceeds [`MAX_MODE_RESIDUAL`] fails the build, with its frequency.
-pub fn check_mode_residuals(omega2: &[f64], residual: &[f64]) -> Result<(), ModelError> {
+/// The residual check of issues 6 and 20: the first mode (from 1) whose relative residual
+/// `residual[j]` exceeds its [`mode_residual_limit`] (in a pencil whose largest eigenvalue is
+/// about `lambda_max`) fails the build, with its frequency.
+pub fn check_mode_residuals(
+    omega2: &[f64],
+    residual: &[f64],
+    lambda_max: f64,
+) -> Result<(), ModelError> {
+    let limit = |j: usize| mode_residual_limit(lambda_max, omega2[j]);
     // A NaN residual fails too.
-    match residual
-        .iter()
-        .position(|r| r.is_nan() || *r > MAX_MODE_RESIDUAL)
-    {
+    match (0..residual.len()).find(|&j| residual[j].is_nan() || residual[j] > limit(j)) {
         None => Ok(()),
         Some(j) => Err(ModelError::ModeResidual {
             mode: j + 1,
             freq_hz: omega2[j].sqrt() / std::f64::consts::TAU,
             residual: residual[j],
-            limit: MAX_MODE_RESIDUAL,
+            limit: limit(j),
         }),
     }
 }
@@ -704,7 +775,13 @@ mod tests {
         let res = mode_residuals(&rail.k, &rail.m, &b);
         let worst = res.iter().fold(0.0f64, |s, &v| s.max(v));
         eprintln!("largest mode residual {worst:.2e}");
-        assert!(check_mode_residuals(&b.omega2, &res).is_ok());
+        let scale = b.lambda_max / b.omega2[0] * f64::EPSILON;
+        eprintln!(
+            "mode 1: residual {:.2e} = {:.3} ε λ_max/λ₁",
+            res[0],
+            res[0] / scale
+        );
+        assert!(check_mode_residuals(&b.omega2, &res, b.lambda_max).is_ok());
         assert_eq!(res, b.eigen_residual);
     }
 
@@ -726,10 +803,11 @@ mod tests {
             }
         }
         let mut b = modal_basis(&k, &m, 0.2, 100).unwrap();
-        assert!(check_mode_residuals(&b.omega2, &mode_residuals(&k, &m, &b)).is_ok());
+        let lam = b.lambda_max;
+        assert!(check_mode_residuals(&b.omega2, &mode_residuals(&k, &m, &b), lam).is_ok());
         b.omega2[2] *= 1.0 + 1e-6;
         let res = mode_residuals(&k, &m, &b);
-        match check_mode_residuals(&b.omega2, &res) {
+        match check_mode_residuals(&b.omega2, &res, lam) {
             Err(e @ ModelError::ModeResidual { .. }) => {
                 let ModelError::ModeResidual {
                     mode,

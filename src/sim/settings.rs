@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::{ModelError, check_positive, invalid};
+use crate::units::short;
 
 /// How the pantograph is brought into contact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -231,14 +232,14 @@ impl WindowSettings {
             return Err(invalid(
                 "window.start_m",
                 a,
-                &format!("must lie in [0, {len}) m"),
+                &format!("must lie in [0, {}) m", short(len)),
             ));
         }
         if !(b.is_finite() && b > a && b <= len) {
             return Err(invalid(
                 "window.end_m",
                 b,
-                &format!("must lie in ({a}, {len}] m"),
+                &format!("must lie in ({}, {}] m", short(a), short(len)),
             ));
         }
         Ok((a, b))

@@ -79,14 +79,17 @@ pub fn run_extent(s: &ModelSettings, section: &Section) -> Result<RunExtent, Mod
         return Err(invalid(
             "run.x_start_m",
             x_start,
-            &format!("must lie in [0, {len}) m"),
+            &format!("must lie in [0, {}) m", crate::units::short(len)),
         ));
     }
     if x_start > window.0 {
         return Err(invalid(
             "run.x_start_m",
             x_start,
-            &format!("must not lie after the window start {} m", window.0),
+            &format!(
+                "must not lie after the window start {} m",
+                crate::units::short(window.0)
+            ),
         ));
     }
     let x_end = match s.run.stop_at {

@@ -331,7 +331,9 @@ mod tests {
         for b in BOUNDS {
             let last = b.key.rsplit('.').next().unwrap();
             assert!(
-                text.contains(&format!("{last} =")) || b.key.contains("spans") || b.key.starts_with("limits."),
+                text.contains(&format!("{last} ="))
+                    || b.key.contains("spans")
+                    || b.key.starts_with("limits."),
                 "{} is not a key of the study",
                 b.key
             );
@@ -346,7 +348,9 @@ mod tests {
         s.pantograph.masses_kg[0] = 1e308;
         let e = check(&s).unwrap_err().to_string();
         assert!(
-            e.starts_with("pantograph.masses_kg[0] = 1e308: outside the plausible range: use 0.001 … 10000 kg"),
+            e.starts_with(
+                "pantograph.masses_kg[0] = 1e308: outside the plausible range: use 0.001 … 10000 kg"
+            ),
             "{e}"
         );
     }

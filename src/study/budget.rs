@@ -19,6 +19,13 @@ pub const MAX_ELEMENTS: usize = 50_000;
 /// about 3.3 GB at the budget on the paper's 50 supports.
 pub const MAX_STEPS: usize = 1_000_000;
 
+/// Most time steps × surrogate lanes of a study: 49 million, the step budget on the paper's 50
+/// supports (49 lanes), so about 3.1 GiB of surrogate. `montecarlo`, `tolerance`, `asbuilt` and
+/// `spans` build the surrogate; a study is held to it for every command, so `check` judges it
+/// once. Before (issue 20), 2 000 supports at 1 m spans (110 880 steps × 1 999 lanes, 15 GB)
+/// passed `check` and aborted on allocation in the run.
+pub const MAX_LANE_STEPS: usize = 49_000_000;
+
 /// Memory of the affine surrogate per time step and lane [bytes] (measured, modal solver).
 const SURROGATE_BYTES_PER_STEP_LANE: f64 = 68.0;
 
@@ -134,7 +141,7 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
                 format!("{} km/h", short(run.speed_kmh)),
                 format!(
                     "use speed_kmh ≥ {v} km/h at dt_ms = {} ms, or a larger dt_ms",
-                    run.dt_ms
+                    short(run.dt_ms)
                 ),
             )
         } else {
@@ -144,7 +151,7 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
                 format!("{} ms", short(run.dt_ms)),
                 format!(
                     "use dt_ms ≥ {v} ms at speed_kmh = {} km/h, or a higher speed",
-                    run.speed_kmh
+                    short(run.speed_kmh)
                 ),
             )
         };
@@ -158,18 +165,46 @@ pub fn check(s: &ModelSettings) -> Result<Size, ModelError> {
                  bytes per step and each of its {lanes} lanes); {fit} (docs/reference/study-file.md, \
                  size budgets)",
                 count(ext.steps),
-                run.dt_ms,
-                run.speed_kmh,
+                short(run.dt_ms),
+                short(run.speed_kmh),
                 distance,
                 ext.x_start,
                 ext.x_end,
             ),
         ));
     }
+    check_lanes(s, &section, ext.steps)?;
     Ok(Size {
         elements: elements as usize,
         steps: ext.steps as usize,
     })
+}
+
+/// Refuses a study whose surrogate (one lane per support but one, `steps` records each) is
+/// beyond [`MAX_LANE_STEPS`], naming the key that sets the supports.
+fn check_lanes(s: &ModelSettings, section: &Section, steps: f64) -> Result<(), ModelError> {
+    let lanes = section.supports().saturating_sub(1).max(1) as f64;
+    if lanes * steps <= MAX_LANE_STEPS as f64 {
+        return Ok(());
+    }
+    let (key, value) = match &s.section.spans_m {
+        Some(l) => ("section.spans_m", format!("{} spans", l.len())),
+        None => ("section.supports", s.section.supports.to_string()),
+    };
+    Err(invalid(
+        key,
+        value,
+        &format!(
+            "{lanes} surrogate lanes × {} time steps = {} exceed the budget of {MAX_LANE_STEPS} \
+             lane-steps per study (the surrogate of montecarlo, tolerance, asbuilt and spans \
+             would hold about {}, {SURROGATE_BYTES_PER_STEP_LANE} bytes per step and lane); use \
+             fewer supports, a larger run.dt_ms or a higher run.speed_kmh \
+             (docs/reference/study-file.md, size budgets)",
+            count(steps),
+            count(lanes * steps),
+            gib(lanes * steps * SURROGATE_BYTES_PER_STEP_LANE),
+        ),
+    ))
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ pub mod budget;
 pub mod errors;
 pub mod offsets;
 pub mod spans;
+pub mod warnings;
 
 use serde::{Deserialize, Serialize};
 

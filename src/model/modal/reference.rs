@@ -116,6 +116,7 @@ pub(crate) fn modal_basis(
         phi,
         residual,
         eigen_residual: Vec::new(),
+        lambda_max: super::lambda_max_estimate(k, m),
     };
     b.eigen_residual = super::mode_residuals(k, m, &b);
     Ok(b)

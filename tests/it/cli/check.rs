@@ -128,29 +128,31 @@ fn check_bad_studies() {
     assert!(err.contains("/nonexistent/study.toml"), "{err}");
 }
 
-// What: `check` and the run agree on a layout whose modal basis fails its accuracy check.
-// Setup: 40 m spans (rail mode 1 at 0.21 Hz, relative residual 2.1e-8 > 1e-8), once as a
-// `[spans] span_m = [8, 40]` layout (before, `check` passed it and `spans` failed after
-// seconds) and once as `[section] regular_span_m = 40` with 16 supports (a 0.5 km section: 50
-// supports would make it 1.8 km, whose model takes 16 s to build on the loaded machine); `check`, then the run (`spans` /
-// `simulate`) with 20 samples. Goal: `check` exits 2 with the run's message (the layout and
-// the failing mode), the run exits 2 with the same; `check` of the span study within 10 s
-// (measured 0.4 s).
+// What: `check` and the run agree on a layout whose modal basis cannot be built.
+// Setup: before issue 20, 40 m spans failed the modal accuracy check (relative residual 2.1e-8
+// > 1e-8); they now build (the bound scales with the mode's condition). A basis beyond the
+// budget of modes × degrees of freedom is found only when the model is built, as that was:
+// `run.modal_cutoff_hz = 1e4` on 5 cm elements (4 342 modes × 14 482 DOFs), once as a
+// `[spans] span_m = [8, 40]` study (before, `check` passed such a layout and `spans` failed
+// after seconds) and once as a plain section; `check`, then the run (`spans` / `simulate`) with
+// 20 samples. Goal: `check` exits 2 with the run's message (the layout, the key and the
+// budget), the run exits 2 with the same; `check` within 10 s.
 #[test]
 fn check_and_run_agree_on_a_failing_modal_basis() {
-    let d = tmpdir("check-40m");
+    let d = tmpdir("check-modal");
+    let big = "[run]\nmodal_cutoff_hz = 1e4\n[rail]\nelement_length_m = 0.05\n";
     let cases = [
         (
             "spans",
-            "name = \"s40\"\n[spans]\nspan_m = [8.0, 40.0]\n",
+            format!("name = \"s40\"\n{big}[spans]\nspan_m = [8.0, 40.0]\n"),
             vec!["spans", "--samples", "20", "--no-report"],
-            "layout span_m = 40 m, speed_kmh = 130 km/h (spans.span_m): rail mode 1 at",
+            "layout span_m = 8 m, speed_kmh = 130 km/h (spans.span_m): run.modal_cutoff_hz = 10000 Hz",
         ),
         (
             "section",
-            "name = \"s40\"\n[section]\nregular_span_m = 40.0\nsupports = 16\n[window]\nspans = 5\n",
+            format!("name = \"s40\"\n{big}"),
             vec!["simulate"],
-            "rail mode 1 at",
+            "run.modal_cutoff_hz = 10000 Hz",
         ),
     ];
     for (tag, toml, command, must) in cases {
@@ -161,7 +163,7 @@ fn check_and_run_agree_on_a_failing_modal_basis() {
         let secs = t0.elapsed().as_secs_f64();
         assert_eq!(code, 2, "{tag}: check exit {code}: {out}{err}");
         assert!(
-            err.contains(must) && err.contains("exceeds 1e-8"),
+            err.contains(must) && err.contains("entries of the modal basis exceed the budget"),
             "{tag}: {err}"
         );
         assert!(secs < 10.0, "{tag}: check took {secs:.1} s");

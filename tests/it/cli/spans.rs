@@ -254,13 +254,16 @@ fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// Regression (issue 8 review): a layout whose model cannot be built (a 40 m span: its slowest
-/// rail mode fails the modal basis's accuracy check) failed without saying which layout.
+/// Regression (issue 8 review): a layout whose model cannot be built (then a 40 m span, whose
+/// slowest rail mode failed the modal basis's accuracy check; since issue 20 40 m spans build,
+/// and a basis beyond the budget of modes × degrees of freedom, `run.modal_cutoff_hz = 1e4` on
+/// 5 cm elements, is what cannot be built) failed without saying which layout.
 #[test]
 fn a_layout_that_cannot_be_built_is_named() {
     let (d, study) = study_with(
         "forty",
-        "[limits]\np_loss_max = 0.5\n[spans]\nspan_m = [8.0, 40.0]",
+        "[limits]\np_loss_max = 0.5\n[run]\nmodal_cutoff_hz = 1e4\n[rail]\nelement_length_m = 0.05\n\
+         [spans]\nspan_m = [40.0, 8.0]",
     );
     let (code, _, stderr) = run(&[
         "spans",
@@ -273,7 +276,8 @@ fn a_layout_that_cannot_be_built_is_named() {
     ]);
     assert_eq!(code, 2, "{stderr}");
     assert!(
-        stderr.contains("layout span_m = 40 m, speed_kmh = 130 km/h (spans.span_m)"),
+        stderr.contains("layout span_m = 40 m, speed_kmh = 130 km/h (spans.span_m)")
+            && stderr.contains("run.modal_cutoff_hz"),
         "{stderr}"
     );
     std::fs::remove_dir_all(&d).unwrap();

@@ -1,4 +1,5 @@
 //! regression
+mod every_key_extreme_value;
 mod offsets_file_size_bounded;
 mod ramp_start_not_contact_loss;
 mod raw_window_ignores_touch_after_window;

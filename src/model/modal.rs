@@ -60,10 +60,16 @@ pub const MAX_MODE_RESIDUAL: f64 = 1e-8;
 /// module by a factor of 100.
 pub const ROUNDING_FACTOR: f64 = 1000.0;
 
+/// Largest bound of a mode's relative residual, however ill-conditioned the mode [-]: 100× the
+/// issue-6 bound. The first mode of 100 m spans reaches 6.7e-7 (ε λ_max/λ₁ = 1.6e-5).
+pub const MAX_SCALED_RESIDUAL: f64 = 1e-6;
+
 /// The bound of the relative residual of a mode with ω² = `omega2` in a pencil whose largest
-/// eigenvalue is about `lambda_max` [-].
+/// eigenvalue is about `lambda_max` [-]: [`ROUNDING_FACTOR`] ε λ_max/ω², within
+/// [`MAX_MODE_RESIDUAL`] … [`MAX_SCALED_RESIDUAL`].
 pub fn mode_residual_limit(lambda_max: f64, omega2: f64) -> f64 {
-    MAX_MODE_RESIDUAL.max(ROUNDING_FACTOR * f64::EPSILON * lambda_max / omega2)
+    (ROUNDING_FACTOR * f64::EPSILON * lambda_max / omega2)
+        .clamp(MAX_MODE_RESIDUAL, MAX_SCALED_RESIDUAL)
 }
 
 /// Estimate of the largest eigenvalue of (K, M) [rad²/s²]: the largest row sum of |D K D|

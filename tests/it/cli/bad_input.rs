@@ -208,7 +208,8 @@ fn timed(tag: &str, command: &str, toml: &str) -> (i32, String, f64) {
 // What: studies whose counts are beyond the study budgets (docs/reference/study-file.md, size budgets:
 // 1 000 000 time steps, 50 000 rail elements). Setup: `run.speed_kmh = 0.001` (2.5e9 steps;
 // before the budget `simulate` and `check` aborted on a 122 GB allocation, exit 134),
-// `run.dt_ms = 1e-5`, `rail.element_length_m = 1e-5` (3.6e7 elements; `check` hung),
+// `run.dt_ms = 1e-5`, `rail.element_length_m = 0.005` (72 400 elements; at 1e-5, 3.6e7 elements,
+// `check` hung; since issue 20 1e-5 is below the key's plausible range of 1 mm and refused so),
 // `section.supports = 1e12`, and `[spans] speed_kmh = [130, 0.001]`, each through `check` and
 // `simulate` (`spans` for the span study). Goal: exit 2 within a second, the message naming
 // the file, the key, the value with its unit, the count, the memory and the budget.
@@ -241,11 +242,11 @@ fn beyond_the_budgets_is_refused_fast() {
         ),
         (
             "fine",
-            "[rail]\nelement_length_m = 1e-5\n",
+            "[rail]\nelement_length_m = 0.005\n",
             &["check", "simulate"],
             &[
-                "rail.element_length_m = 0.00001 m",
-                "36200000 rail elements",
+                "rail.element_length_m = 0.005 m",
+                "72400 rail elements",
                 "GiB",
                 "50000 elements",
                 "element_length_m ≥ 0.00726 m",

@@ -132,9 +132,10 @@ fn check_bad_studies() {
 // Setup: before issue 20, 40 m spans failed the modal accuracy check (relative residual 2.1e-8
 // > 1e-8); they now build (the bound scales with the mode's condition). A basis beyond the
 // budget of modes × degrees of freedom is found only when the model is built, as that was:
-// `run.modal_cutoff_hz = 1e4` on 5 cm elements (4 342 modes × 14 482 DOFs), once as a
-// `[spans] span_m = [8, 40]` study (before, `check` passed such a layout and `spans` failed
-// after seconds) and once as a plain section; `check`, then the run (`spans` / `simulate`) with
+// `run.modal_cutoff_hz = 1e4` on 5 cm elements (4 342 modes × 14 482 DOFs), once as the one
+// case of a `[spans]` study besides an 8 m layout that builds (before, `check` passed such a
+// layout and `spans` failed after seconds; one failing layout only, as `spans` builds layouts in
+// parallel and reports the first to fail) and once as a plain section; `check`, then the run (`spans` / `simulate`) with
 // 20 samples. Goal: `check` exits 2 with the run's message (the layout, the key and the
 // budget), the run exits 2 with the same; `check` within 10 s.
 #[test]
@@ -144,9 +145,11 @@ fn check_and_run_agree_on_a_failing_modal_basis() {
     let cases = [
         (
             "spans",
-            format!("name = \"s40\"\n{big}[spans]\nspan_m = [8.0, 40.0]\n"),
+            "name = \"s40\"\n[spans]\nspan_m = [8.0]\ncases = [{ span_m = 40.0, \
+             \"run.modal_cutoff_hz\" = 1e4, \"rail.element_length_m\" = 0.05 }]\n"
+                .to_string(),
             vec!["spans", "--samples", "20", "--no-report"],
-            "layout span_m = 8 m, speed_kmh = 130 km/h (spans.span_m): run.modal_cutoff_hz = 10000 Hz",
+            "(spans.cases[0]): run.modal_cutoff_hz = 10000 Hz",
         ),
         (
             "section",
@@ -178,4 +181,141 @@ fn check_and_run_agree_on_a_failing_modal_basis() {
         assert_eq!(message(&err), message(&err2), "{tag}: check and run differ");
     }
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// `ocrtol check STUDY` on a study of `body`, after `name = "t"` unless it names itself:
+/// (exit code, stdout, stderr).
+fn check_of(tag: &str, body: &str) -> (i32, String, String) {
+    let d = tmpdir(tag);
+    let study = d.join("study.toml");
+    let name = if body.starts_with("name") {
+        ""
+    } else {
+        "name = \"t\"\n"
+    };
+    std::fs::write(&study, format!("{name}{body}")).unwrap();
+    let r = run(&["check", study.to_str().unwrap()]);
+    std::fs::remove_dir_all(&d).unwrap();
+    r
+}
+
+// Source: issue 20, row 11 ("silent defaults a user misreads") and item 5.
+// Setup: `ocrtol check` on the default study with a std limit (no warning expected), then with
+// `speed_kmh = 10` (and 500, and a [spans] speed of 450), without a std limit, with
+// `regular_span_m = 7` (the default `flange_min_span_m = 8` drops every flange), and `--quiet`.
+// Goal: exit 0 each time; each warning on stderr as "warning: FILE: …" naming its key; the
+// flange count on stdout (43 on the paper section, 0 at 7 m spans); `--quiet` keeps the
+// warnings; the quiet study draws none.
+#[test]
+fn check_warns_of_misread_speeds_missing_std_limit_and_dropped_flanges() {
+    let std = "[limits]\nstd_max_ratio = 0.3\n";
+    let (code, out, err) = check_of("warn-none", std);
+    assert_eq!((code, err.as_str()), (0, ""), "{err}");
+    assert!(
+        out.contains("50 supports (counted from 0: 0–49), 43 flanges"),
+        "{out}"
+    );
+    let cases: [(&str, String, &[&str]); 5] = [
+        (
+            "slow",
+            format!("{std}[run]\nspeed_kmh = 10.0\n"),
+            &[
+                "run.speed_kmh = 10 km/h is outside 20 … 400 km/h",
+                "2.778 m/s",
+            ],
+        ),
+        (
+            "fast",
+            format!("{std}[run]\nspeed_kmh = 500.0\n"),
+            &["run.speed_kmh = 500 km/h"],
+        ),
+        (
+            "spans-fast",
+            format!("{std}[spans]\nspan_m = [8.0]\nspeed_kmh = [130.0, 450.0]\n"),
+            &["spans.speed_kmh = 450 km/h is outside"],
+        ),
+        (
+            "no-std",
+            String::new(),
+            &["[limits] sets no std limit", "only contact loss is judged"],
+        ),
+        (
+            "flanges",
+            format!("{std}[section]\nregular_span_m = 7.0\n"),
+            &[
+                "section.regular_span_m = 7 m is shorter than section.flange_min_span_m = 8 m",
+                "(0 flanges in the section)",
+            ],
+        ),
+    ];
+    for (tag, body, must) in cases {
+        let (code, out, err) = check_of(tag, &body);
+        assert_eq!(code, 0, "{tag}: {err}");
+        assert_eq!(err.lines().count(), 1, "{tag}: one warning expected: {err}");
+        assert!(
+            err.starts_with("warning: ") && err.contains("study.toml: "),
+            "{tag}: {err}"
+        );
+        for m in must {
+            assert!(err.contains(m), "{tag}: {m:?} not in {err}");
+        }
+        if tag == "flanges" {
+            assert!(out.contains("), 0 flanges"), "{tag}: {out}");
+        }
+    }
+    let (d, study) = crate::common::study_with("warn-quiet", "");
+    let (code, out, err) = run(&["check", study.to_str().unwrap(), "--quiet"]);
+    assert_eq!((code, out.as_str()), (0, ""));
+    assert!(err.contains("only contact loss is judged"), "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+// Source: issue 20, rows 5, 6 and 10. Setup: `check` of studies that were wrongly refused or
+// wrongly accepted: `flange.rotary_inertia_kg_m2 = 0` (documented ≥ 0; failed the modal
+// accuracy check, 1.054e-8 > 1e-8), 40 m spans on 16 supports (2.1e-8), a ramp longer than the
+// run (`ramp_s = 1e308`: every force 0 N), `regular_span_m = 1e308` (blamed
+// `rail.element_length_m` with "≥ NaN m"), a 300-character name (the run failed "File name too
+// long"), 2 000 supports at 1 m spans (passed, then the run aborted on a 15 GB allocation).
+// Goal: the first two valid; the others exit 2 naming their own key, numbers in short form.
+#[test]
+fn documented_values_build_and_absurd_ones_are_named() {
+    for (tag, body) in [
+        ("rot0", "[flange]\nrotary_inertia_kg_m2 = 0.0\n"),
+        (
+            "forty",
+            "[section]\nregular_span_m = 40.0\nsupports = 16\n[window]\nspans = 5\n",
+        ),
+    ] {
+        let (code, _, err) = check_of(tag, body);
+        assert_eq!(code, 0, "{tag}: {err}");
+    }
+    let name = "a".repeat(300);
+    let long = format!("name = \"{name}\"\n");
+    for (tag, body, must) in [
+        (
+            "ramp",
+            "[run]\nstart = \"ramp\"\nramp_s = 1e308\n",
+            "run.ramp_s = 1e308: the uplift ramp",
+        ),
+        (
+            "span",
+            "[section]\nregular_span_m = 1e308\n",
+            "section.regular_span_m = 1e308: outside the plausible range: use 0.1 … 100 m",
+        ),
+        (
+            "name",
+            long.as_str(),
+            "(300 characters): must be 1 to 100 characters",
+        ),
+        (
+            "lanes",
+            "[section]\nregular_span_m = 1.0\nsupports = 2000\n",
+            "section.supports = 2000: 1999 surrogate lanes × 110880 time steps",
+        ),
+    ] {
+        let (code, out, err) = check_of(tag, body);
+        assert_eq!((code, out.as_str()), (2, ""), "{tag}: {err}");
+        assert!(err.contains(must), "{tag}: {must:?} not in {err}");
+        assert!(err.len() < 700, "{tag}: {err}");
+    }
 }

@@ -73,9 +73,10 @@ fn bad_spans_input_is_named() {
     );
     bad(
         "toolong",
-        "[spans]\nspan_m = [8.0, 800.0]",
-        // the element, not the list (review: `spans.span_m = 800` for a list)
-        &["spans.span_m[1] = 800", "cannot fill the section"],
+        "[spans]\nspan_m = [8.0, 100.0]\nregular_length_m = 40.0\nwindow_length_m = 40.0",
+        // the element, not the list (review: `spans.span_m = 800` for a list; since issue 20
+        // 800 m is beyond the plausible spans, so 100 m on a 40 m regular length)
+        &["spans.span_m[1] = 100", "cannot fill the section"],
     );
     bad(
         "tooshort",
@@ -257,13 +258,14 @@ fn no_refinement_without_a_bracket_and_candidates_only_in_the_range() {
 /// Regression (issue 8 review): a layout whose model cannot be built (then a 40 m span, whose
 /// slowest rail mode failed the modal basis's accuracy check; since issue 20 40 m spans build,
 /// and a basis beyond the budget of modes × degrees of freedom, `run.modal_cutoff_hz = 1e4` on
-/// 5 cm elements, is what cannot be built) failed without saying which layout.
+/// 5 cm elements, is what cannot be built; given to one case only, so only that layout fails)
+/// failed without saying which layout.
 #[test]
 fn a_layout_that_cannot_be_built_is_named() {
     let (d, study) = study_with(
         "forty",
-        "[limits]\np_loss_max = 0.5\n[run]\nmodal_cutoff_hz = 1e4\n[rail]\nelement_length_m = 0.05\n\
-         [spans]\nspan_m = [40.0, 8.0]",
+        "[limits]\np_loss_max = 0.5\n[spans]\nspan_m = [8.0]\ncases = [{ span_m = 40.0, \
+         \"run.modal_cutoff_hz\" = 1e4, \"rail.element_length_m\" = 0.05 }]",
     );
     let (code, _, stderr) = run(&[
         "spans",
@@ -276,8 +278,8 @@ fn a_layout_that_cannot_be_built_is_named() {
     ]);
     assert_eq!(code, 2, "{stderr}");
     assert!(
-        stderr.contains("layout span_m = 40 m, speed_kmh = 130 km/h (spans.span_m)")
-            && stderr.contains("run.modal_cutoff_hz"),
+        stderr.contains("layout span_m = 40 m, speed_kmh = 130 km/h, ")
+            && stderr.contains("(spans.cases[0]): run.modal_cutoff_hz = 10000 Hz"),
         "{stderr}"
     );
     std::fs::remove_dir_all(&d).unwrap();

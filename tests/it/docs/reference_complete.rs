@@ -162,3 +162,38 @@ fn every_command_and_long_option_is_in_the_commands_reference() {
         "docs/reference/commands.md lacks {missing:?}"
     );
 }
+
+// Source: issue 20, item 4 ("physical plausibility bounds … documented in the study-file
+// reference"). Setup: every bound of `ocrtol::study::bounds::BOUNDS`; the row of its key in its
+// table's section of docs/reference/study-file.md. Goal: the row's range column holds
+// "lo … hi" with the bound's very numbers, so the page cannot drift from the code.
+#[test]
+fn every_plausibility_bound_is_in_the_study_file_reference() {
+    let page = doc("study-file.md");
+    let num = |t: &str| -> f64 {
+        let t = t.trim_end_matches([',', ';', ')']);
+        t.parse()
+            .unwrap_or_else(|_| panic!("{t:?} is not a number"))
+    };
+    let mut checked = 0;
+    for b in ocrtol::study::bounds::BOUNDS {
+        if b.key == "spans.cases.span_m" {
+            continue; // a case's span_m is documented with spans.span_m
+        }
+        let (table, key) = b.key.rsplit_once('.').unwrap();
+        let row = section(&page, table)
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{key}` |")))
+            .unwrap_or_else(|| panic!("no row for {}", b.key));
+        let range = row.split(" | ").nth(3).unwrap();
+        let words: Vec<&str> = range.split_whitespace().collect();
+        let at = words
+            .iter()
+            .position(|w| *w == "…")
+            .unwrap_or_else(|| panic!("{}: no range in {range:?}", b.key));
+        assert_eq!(num(words[at - 1]), b.lo, "{}: {range}", b.key);
+        assert_eq!(num(words[at + 1]), b.hi, "{}: {range}", b.key);
+        checked += 1;
+    }
+    assert!(checked > 25, "only {checked} bounds");
+}

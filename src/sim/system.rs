@@ -79,14 +79,17 @@ pub fn run_extent(s: &ModelSettings, section: &Section) -> Result<RunExtent, Mod
         return Err(invalid(
             "run.x_start_m",
             x_start,
-            &format!("must lie in [0, {len}) m"),
+            &format!("must lie in [0, {}) m", crate::units::short(len)),
         ));
     }
     if x_start > window.0 {
         return Err(invalid(
             "run.x_start_m",
             x_start,
-            &format!("must not lie after the window start {} m", window.0),
+            &format!(
+                "must not lie after the window start {} m",
+                crate::units::short(window.0)
+            ),
         ));
     }
     let x_end = match s.run.stop_at {
@@ -94,6 +97,7 @@ pub fn run_extent(s: &ModelSettings, section: &Section) -> Result<RunExtent, Mod
         StopAt::LastSupport => len,
     };
     let steps = ((x_end - x_start) / (speed * dt) - 1e-9).ceil().max(1.0);
+    check_run_in_and_ramp(&s.run, len, (x_end - x_start) / speed)?;
     Ok(RunExtent {
         window,
         x_start,
@@ -132,6 +136,36 @@ pub fn start(s: &ModelSettings) -> Result<Start, SimError> {
         x_start: e.x_start,
         run_in: run_in(s),
     })
+}
+
+/// Refuses a run-in longer than the section `len` [m] (no loss could count before the window
+/// end) and a `ramp` start whose ramp outlasts the run of `duration` [s] (the uplift would never
+/// reach F0: every force 0 N at `ramp_s = 1e308`, issue 20).
+fn check_run_in_and_ramp(run: &RunSettings, len: f64, duration: f64) -> Result<(), ModelError> {
+    if let Some(r) = run.run_in_m
+        && r > len
+    {
+        return Err(invalid(
+            "run.run_in_m",
+            r,
+            &format!(
+                "must not exceed the section length {} m",
+                crate::units::short(len)
+            ),
+        ));
+    }
+    if run.start == StartProcedure::Ramp && run.ramp_s > duration {
+        return Err(invalid(
+            "run.ramp_s",
+            run.ramp_s,
+            &format!(
+                "the uplift ramp of the ramp start must end within the run, which lasts {} s \
+                 (from x_start to the run's end at speed_kmh)",
+                crate::units::short((duration * 1e3).round() / 1e3)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A prepared simulator.

@@ -345,7 +345,7 @@ fn write_results(
 /// `ocrtol asbuilt`: judges (and plans), prints the verdict (tables or JSON); exit code 3 when
 /// no plan exists, 1 when the direct simulation does not confirm it.
 pub fn command(a: &crate::cli::AsbuiltArgs, quiet: bool) -> Result<(), AppError> {
-    let s = super::load_study(&a.study)?;
+    let s = super::load_study_warned(&a.study)?;
     let opts = AsbuiltOptions {
         survey: a.offsets_mm.clone(),
         plan: a.plan,

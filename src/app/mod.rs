@@ -152,6 +152,16 @@ pub fn load_study(path: &Path) -> Result<Study, AppError> {
     Ok(study)
 }
 
+/// [`load_study`] for a run: its plausibility warnings ([`Study::warnings`]) go to stderr
+/// ("warning: FILE: …"), with `--quiet` too, and the run goes on.
+pub(crate) fn load_study_warned(path: &Path) -> Result<Study, AppError> {
+    let study = load_study(path)?;
+    for w in study.warnings() {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(study)
+}
+
 pub(crate) fn io_fail(path: &Path) -> impl Fn(std::io::Error) -> AppError + '_ {
     move |source| AppError::Write {
         path: path.into(),

@@ -498,7 +498,7 @@ impl Cases<'_> {
 /// `ocrtol montecarlo`: runs, prints the summary (table or JSON), writes the report.
 pub fn command(a: &crate::cli::MontecarloArgs, quiet: bool) -> Result<(), AppError> {
     super::set_threads(a.run.threads)?;
-    let s = super::load_study(&a.study)?;
+    let s = super::load_study_warned(&a.study)?;
     let opts = McOptions {
         force: a.run.force,
         resume: a.resume,

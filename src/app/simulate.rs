@@ -8,7 +8,7 @@ use std::time::Instant;
 use super::bars::Bars;
 use super::run_dir;
 use super::{
-    AppError, INDICATOR_UNITS, OffsetsFile, io_fail, load_study, model_hash, offset_mm, print_json,
+    AppError, INDICATOR_UNITS, OffsetsFile, io_fail, model_hash, offset_mm, print_json,
     read_offsets_file, units, write_json, write_resolved_study,
 };
 use crate::report::figures;
@@ -225,7 +225,7 @@ const OFFSETS: &str = "offsets_mm.txt";
 
 /// `ocrtol simulate`: runs one section, prints its indicators (table or JSON).
 pub fn command(a: &crate::cli::SimulateArgs, quiet: bool) -> Result<(), AppError> {
-    let s = load_study(&a.study)?;
+    let s = super::load_study_warned(&a.study)?;
     let offsets = a.offsets_mm.as_deref().map(read_offsets_file).transpose()?;
     let r = simulate(&s, offsets, a.out.as_deref(), a.force, !a.json && !quiet)?;
     if a.json {

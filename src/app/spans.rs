@@ -104,7 +104,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
 /// `ocrtol spans`: runs, prints the answer (table or JSON), writes the report.
 pub fn command(a: &crate::cli::SpansArgs, quiet: bool) -> Result<(), AppError> {
     super::set_threads(a.run.threads)?;
-    let s = super::load_study(&a.study)?;
+    let s = super::load_study_warned(&a.study)?;
     let opts = SpansOptions {
         force: a.run.force,
         samples: a.samples,

@@ -93,7 +93,7 @@ fn write(run: &Run, sur: &AffineSurrogate, file: &ToleranceFile) -> Result<(), A
 /// `ocrtol tolerance`: runs, prints the answer (table or JSON), writes the report.
 pub fn command(a: &crate::cli::ToleranceArgs, quiet: bool) -> Result<(), AppError> {
     super::set_threads(a.run.threads)?;
-    let s = super::load_study(&a.study)?;
+    let s = super::load_study_warned(&a.study)?;
     let opts = TolOptions {
         force: a.run.force,
         samples: a.samples,

@@ -319,3 +319,46 @@ fn documented_values_build_and_absurd_ones_are_named() {
         assert!(err.len() < 700, "{tag}: {err}");
     }
 }
+
+// Source: issue 20, item 5 ("plausibility warnings (stderr, the run continues; `--quiet` keeps
+// them)"): `check` printed them, the runs did not.
+// Setup: a study without a std limit and at 410 km/h, through `check`, `simulate` and
+// `montecarlo` (20 samples, one σ), all with `--quiet`.
+// Goal: every run exits 0 and prints on stderr the two warning lines `check` prints.
+#[test]
+fn runs_print_the_warnings_check_prints() {
+    let (d, study) = crate::common::study_with("warn-runs", "[run]\nspeed_kmh = 410.0");
+    let s = study.to_str().unwrap();
+    let out = d.join("out");
+    let o = out.to_str().unwrap();
+    let warnings = |err: &str| -> Vec<String> {
+        err.lines()
+            .filter(|l| l.starts_with("warning: "))
+            .map(str::to_string)
+            .collect()
+    };
+    let (code, _, err) = run(&["-q", "check", s]);
+    assert_eq!(code, 0, "{err}");
+    let want = warnings(&err);
+    assert_eq!(want.len(), 2, "{err}");
+    for args in [
+        vec!["-q", "simulate", s],
+        vec![
+            "-q",
+            "montecarlo",
+            s,
+            "--samples",
+            "20",
+            "--sigma-mm",
+            "3",
+            "--no-report",
+            "--out",
+            o,
+        ],
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        assert_eq!(warnings(&err), want, "{args:?}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

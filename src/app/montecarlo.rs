@@ -51,7 +51,7 @@ fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
             if !(v.is_finite() && (0.0..=1000.0).contains(&v)) {
                 return Err(AppError::BadInput(format!(
                     "--sigma-mm = {} mm: every σ must be a finite number in [0, 1000] mm",
-                    option_number(v)
+                    crate::units::short(v)
                 )));
             }
         }
@@ -78,15 +78,6 @@ fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
         ));
     }
     Ok(s)
-}
-
-/// A number of the command line as an error message shows it: short (`1e300`, not 301 digits).
-fn option_number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
 }
 
 /// Memory a Monte Carlo takes per sample [bytes], measured (docs/performance.md): one σ case is

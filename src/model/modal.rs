@@ -207,7 +207,7 @@ fn check_modal_budget(modes: usize, n: usize, cutoff_hz: f64) -> Result<(), Mode
              modal basis exceed the budget of {MAX_MODAL_ENTRIES} (about {:.1} GB, 36 bytes per \
              entry); lower modal_cutoff_hz, shorten the section or use run.solver = \"banded\" \
              (docs/reference/study-file.md, size budgets)",
-            crate::units::short(entries),
+            modes as u128 * n as u128,
             entries * 36.0 / 1e9
         ),
     ))

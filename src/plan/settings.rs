@@ -58,7 +58,7 @@ impl PlanSettings {
         {
             return Err(PlanError::Invalid {
                 key: "--margin",
-                value: format!("{m} N"),
+                value: format!("{} N", crate::units::short(m)),
                 why: "must be a force in [0, 1000) N",
             });
         }
@@ -66,7 +66,7 @@ impl PlanSettings {
         if !(a.is_finite() && a > 0.0 && a <= 1000.0) {
             return Err(PlanError::Invalid {
                 key: "--max-adjust-mm",
-                value: format!("{a} mm"),
+                value: format!("{} mm", crate::units::short(a)),
                 why: "must be a length in (0, 1000] mm",
             });
         }

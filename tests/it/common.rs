@@ -89,6 +89,23 @@ pub fn one_free_support() -> ocrtol::sim::ModelSettings {
     s
 }
 
+/// The arguments of a quiet `montecarlo` of the paper study with `samples` per σ of the list
+/// `sigma` into `out`, without the report.
+pub fn mc_args<'a>(out: &'a str, samples: &'a str, sigma: &'a str) -> Vec<&'a str> {
+    vec![
+        "-q",
+        "montecarlo",
+        PAPER_STUDY,
+        "--samples",
+        samples,
+        "--sigma-mm",
+        sigma,
+        "--no-report",
+        "--out",
+        out,
+    ]
+}
+
 /// Runs the `ocrtol` binary: (exit code, stdout, stderr).
 pub fn run(args: &[&str]) -> (i32, String, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_ocrtol"))

@@ -14,7 +14,7 @@
 //! what is kept, releases the lock, keeps the finished cases, a rerun without `--resume`
 //! refuses to discard them, and `--resume` says how many it kept.
 
-use crate::common::{PAPER_STUDY, paper_study_with, run, tmpdir};
+use crate::common::{PAPER_STUDY, mc_args, paper_study_with, run, tmpdir};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -33,21 +33,6 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
             (n, b)
         })
         .collect()
-}
-
-fn mc_args<'a>(out: &'a str, samples: &'a str, sigma: &'a str) -> Vec<&'a str> {
-    vec![
-        "-q",
-        "montecarlo",
-        PAPER_STUDY,
-        "--samples",
-        samples,
-        "--sigma-mm",
-        sigma,
-        "--no-report",
-        "--out",
-        out,
-    ]
 }
 
 #[test]

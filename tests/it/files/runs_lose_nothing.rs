@@ -16,18 +16,7 @@ use std::time::{Duration, Instant};
 use crate::common::PAPER_STUDY as STUDY;
 
 fn mc(out: &Path, samples: &str, sigma: &str, extra: &[&str]) -> (i32, String, String) {
-    let mut a = vec![
-        "-q",
-        "montecarlo",
-        STUDY,
-        "--samples",
-        samples,
-        "--sigma-mm",
-        sigma,
-        "--no-report",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let mut a = crate::common::mc_args(out.to_str().unwrap(), samples, sigma);
     a.extend_from_slice(extra);
     run(&a)
 }

@@ -93,6 +93,7 @@ pub fn asbuilt(study: &Study, o: &AsbuiltOptions) -> Result<AsbuiltOutcome, AppE
                 resume: false,
                 identity: vec![("survey_hash", survey_hash.clone().into())],
                 keep: None,
+                report: false,
             };
             let (rd, _) = take_folder(study, Some(sim.start()), &spec)?;
             super::write_resolved_study(&rd.work, study, Some(&sim))?;

@@ -59,13 +59,16 @@ pub(crate) fn swapping() -> MutexGuard<'static, Option<Active>> {
 fn leaves(a: &Active) -> String {
     let dir = a.dir.display();
     if a.finished {
-        return format!("interrupted after the result was written to {dir}");
+        return format!(
+            "interrupted after the result was written to {dir}, while its report was being \
+             written: run `ocrtol report {dir}` to write it"
+        );
     }
     let kept = a.describe.as_ref().and_then(|d| d(&a.work));
     match kept {
         Some(what) => format!(
-            "interrupted: {what} kept in {}; the earlier result in {dir} is unchanged. Rerun \
-             the same `ocrtol {}` command with --resume to continue",
+            "interrupted: {what} kept in {}; what {dir} held before is unchanged. Rerun the \
+             same `ocrtol {}` command with --resume to continue",
             a.work.display(),
             a.command
         ),
@@ -76,12 +79,26 @@ fn leaves(a: &Active) -> String {
     }
 }
 
+/// Removes the temporary files (`*.partial`) the report was writing in `dir`.
+fn remove_partial_files(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        if e.file_name().to_string_lossy().ends_with(".partial") {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 fn on_signal() {
     let guard = active();
     match &*guard {
         Some(a) => {
             eprintln!("\n{}", leaves(a));
-            if !a.finished && a.describe.as_ref().and_then(|d| d(&a.work)).is_none() {
+            if a.finished {
+                remove_partial_files(&a.dir);
+            } else if a.describe.as_ref().and_then(|d| d(&a.work)).is_none() {
                 let _ = std::fs::remove_dir_all(&a.work);
             }
             let _ = std::fs::remove_file(&a.lock);

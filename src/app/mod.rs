@@ -14,6 +14,7 @@ pub mod run_dir;
 mod section_files;
 pub mod simulate;
 pub mod spans;
+mod swap;
 pub mod tolerance;
 
 use std::path::{Path, PathBuf};
@@ -271,13 +272,11 @@ fn set_threads(threads: Option<usize>) -> Result<(), AppError> {
     Ok(())
 }
 
-/// The report at the end of a command that writes results, unless `--no-report`.
-fn report_unless(a: &crate::cli::RunArgs, quiet: bool, dir: &Path) -> Result<(), AppError> {
-    if !a.no_report {
-        let rep = report::report(dir)?;
-        if !(a.json || quiet) {
-            println!("report: {}", rep.page.display());
-        }
+/// Says where the report is (the run wrote it before releasing the folder), unless
+/// `--no-report`.
+fn say_report(a: &crate::cli::RunArgs, quiet: bool, dir: &Path) -> Result<(), AppError> {
+    if !(a.no_report || a.json || quiet) {
+        println!("report: {}", dir.join(report::PAGE).display());
     }
     Ok(())
 }

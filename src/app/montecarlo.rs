@@ -31,6 +31,8 @@ pub struct McOptions {
     pub out: Option<PathBuf>,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Write the report once the result is in (not `--no-report`).
+    pub report: bool,
     /// Also write inputs.csv (the offsets of every sample).
     pub inputs: bool,
     /// Replace the finished result of a different study; start afresh when `resume` cannot
@@ -243,6 +245,7 @@ fn run(
             file: PROGRESS,
             describe: std::sync::Arc::new(move |w: &Path| kept_cases(w, cases)),
         }),
+        report: o.report,
     };
     let run = Run::new(&study, &spec, &Silent)?;
     let work = run.folder.work.clone();
@@ -499,6 +502,7 @@ pub fn command(a: &crate::cli::MontecarloArgs, quiet: bool) -> Result<(), AppErr
         method: a.method,
         out: a.run.out.clone(),
         progress: !a.run.json && !quiet,
+        report: !a.run.no_report,
         inputs: a.inputs,
     };
     let (summary, dir) = montecarlo(&s, &opts)?;
@@ -508,5 +512,5 @@ pub fn command(a: &crate::cli::MontecarloArgs, quiet: bool) -> Result<(), AppErr
         print!("{}", summary_table(&summary));
         println!("wrote {}", dir.display());
     }
-    super::report_unless(&a.run, quiet, &dir)
+    super::say_report(&a.run, quiet, &dir)
 }

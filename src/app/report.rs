@@ -11,6 +11,9 @@ use crate::report::files::write_atomic;
 use crate::report::inputs::{FILES, Folder, InputError, Results};
 use crate::report::page::{ReportError, page};
 
+/// The page `report` writes.
+pub const PAGE: &str = "report.html";
+
 /// What `report` wrote.
 #[derive(Debug, Clone)]
 pub struct ReportOutcome {
@@ -68,7 +71,7 @@ pub fn report(dir: &Path) -> Result<ReportOutcome, AppError> {
         write_atomic(&p, f.svg.as_bytes()).map_err(io_fail(&p))?;
         written.push(f.file.clone());
     }
-    let p = dir.join("report.html");
+    let p = dir.join(PAGE);
     write_atomic(&p, html.as_bytes()).map_err(io_fail(&p))?;
     Ok(ReportOutcome {
         page: p,
@@ -83,7 +86,7 @@ pub fn command(dir: &Path, open: bool, quiet: bool) -> Result<(), AppError> {
     let _lock = match dir.is_dir() {
         true => {
             let lock = super::run_dir::lock(dir)?;
-            super::run_dir::recover(dir)?;
+            super::swap::recover(dir)?;
             Some(lock)
         }
         false => None,

@@ -39,6 +39,8 @@ pub(crate) struct RunSpec {
     /// What a failed or interrupted run keeps of its temporary folder (what `--resume`
     /// continues from).
     pub keep: Option<Keep>,
+    /// Write the report once the result is in, still holding the folder.
+    pub report: bool,
 }
 
 /// The identity of a run of the study with hash `study_hash` for `spec`: the study hash, then
@@ -83,6 +85,7 @@ pub(crate) fn take_folder(
             force: spec.force,
             resume: spec.resume,
             keep: spec.keep.clone(),
+            report: spec.report,
         },
     )?;
     Ok((rd, hash))

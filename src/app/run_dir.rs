@@ -6,7 +6,7 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::AppError;
+use super::{AppError, swap};
 use crate::report::files::ensure_writable_dir;
 
 /// Name of the lock file in a results folder.
@@ -171,6 +171,8 @@ pub struct RunDir {
     /// Finished results of other commands that belong to the study this run replaces (with
     /// `--force`): removed once this run's result is in.
     replaces: Vec<&'static str>,
+    /// Write the report once the result is in.
+    report: bool,
     _lock: Lock,
 }
 
@@ -198,7 +200,7 @@ impl Drop for RunDir {
 }
 
 /// The finished-result file of each command that writes `study.resolved.toml`.
-const RESULTS: [(&str, &str); 5] = [
+pub(crate) const RESULTS: [(&str, &str); 5] = [
     ("montecarlo", "summary.json"),
     ("tolerance", "tolerance.json"),
     ("spans", "spans.json"),
@@ -335,6 +337,8 @@ pub(crate) struct Want<'a> {
     pub resume: bool,
     /// What a failed or interrupted run keeps.
     pub keep: Option<Keep>,
+    /// Write the report of the folder once the result is in (still holding the lock).
+    pub report: bool,
 }
 
 /// Creates and locks `dir` for `want`, before any work: completes a move of an earlier run's
@@ -359,7 +363,7 @@ pub(crate) fn take(dir: &Path, want: Want<'_>) -> Result<RunDir, AppError> {
     ensure_writable_dir(dir)
         .map_err(|e| AppError::BadInput(format!("output folder {}: {e}", dir.display())))?;
     let lock = lock(dir)?;
-    recover(dir)?;
+    swap::recover(dir)?;
     let replaces = match want.study {
         Some(body) => check_record(dir, want.command, body, want.force)?,
         None => Vec::new(),
@@ -384,6 +388,7 @@ pub(crate) fn take(dir: &Path, want: Want<'_>) -> Result<RunDir, AppError> {
         work,
         keep: want.keep,
         replaces,
+        report: want.report,
         _lock: lock,
     })
 }
@@ -421,28 +426,6 @@ fn check_real_dir(work: &Path) -> Result<(), AppError> {
     }
 }
 
-/// Completes the move of any result whose run was killed during its final move: a temporary
-/// folder that holds its command's finished result (written only once the run is done) is
-/// moved in, as the run would have done. Called with the folder locked.
-pub fn recover(dir: &Path) -> Result<(), AppError> {
-    for (command, json) in RESULTS {
-        let work = work_dir(dir, command);
-        let is_dir = std::fs::symlink_metadata(&work).is_ok_and(|m| m.is_dir());
-        if !is_dir || !work.join(json).exists() {
-            continue;
-        }
-        move_in(&work, dir, json)?;
-        remove_work(&work)?;
-        eprintln!(
-            "note: completed the move of the `{command}` result that an interrupted run left in \
-             {} into {}",
-            work.display(),
-            dir.display()
-        );
-    }
-    Ok(())
-}
-
 /// Empties (creates) a temporary folder. A symlink there is removed, never followed.
 pub fn reset(work: &Path) -> Result<(), AppError> {
     let removed = match std::fs::symlink_metadata(work) {
@@ -465,71 +448,22 @@ pub fn reset(work: &Path) -> Result<(), AppError> {
     })
 }
 
-fn remove_work(work: &Path) -> Result<(), AppError> {
-    std::fs::remove_dir(work).map_err(|e| {
-        AppError::Failed(format!(
-            "cannot remove the temporary folder {}: {e}",
-            work.display()
-        ))
-    })
-}
-
-/// Test hook: with the environment variable `OCRTOL_FAULT_AT_RENAME=k`, the process aborts
-/// just before the k-th rename of a move into a results folder (1 = the first), as a kill
-/// there would. The tests kill a run at every rename of its move in turn with it.
-fn fault_point(k: usize) {
-    let at = std::env::var("OCRTOL_FAULT_AT_RENAME").ok();
-    if at.and_then(|v| v.parse::<usize>().ok()) == Some(k) {
-        std::process::abort();
-    }
-}
-
-/// Moves every file of `work` into `dir`, each renamed over the file of its name there (so no
-/// file of the folder is ever missing), `json` last: until that last rename the folder holds
-/// the earlier finished result, after it the new one. Returns the names moved.
-pub fn move_in(work: &Path, dir: &Path, json: &str) -> Result<Vec<String>, AppError> {
-    let mut names: Vec<String> = std::fs::read_dir(work)
-        .map_err(|e| AppError::Failed(format!("cannot list {}: {e}", work.display())))?
-        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
-        .filter(|n| n != json)
-        .collect();
-    names.sort();
-    names.push(json.to_string());
-    for (k, n) in names.iter().enumerate() {
-        fault_point(k + 1);
-        let (from, to) = (work.join(n), dir.join(n));
-        std::fs::rename(&from, &to).map_err(|e| {
-            AppError::Failed(format!(
-                "cannot move {} to {}: {e}",
-                from.display(),
-                to.display()
-            ))
-        })?;
-    }
-    Ok(names)
-}
-
 impl RunDir {
-    /// Moves the finished files of the temporary folder into the results folder ([`move_in`],
-    /// `json` last), then removes the files of `stale` this run did not write (an earlier
-    /// run's) and the results of another study this run replaces, and the temporary folder.
-    /// A signal arriving meanwhile waits until this is done.
+    /// Moves the finished files of the temporary folder into the results folder, `json` last,
+    /// then removes what the new result replaces ([`super::swap`]); with `report`, writes the
+    /// report of the folder, all while the folder is locked. A signal arriving during the move
+    /// waits until it is done.
     pub fn finish(&self, json: &str, stale: &[&str]) -> Result<(), AppError> {
-        let mut guard = super::interrupt::swapping();
-        let written = move_in(&self.work, &self.dir, json)?;
-        let old: Vec<&str> = stale
-            .iter()
-            .copied()
-            .filter(|n| !written.iter().any(|m| m == n))
-            .chain(self.replaces.iter().copied().filter(|f| *f != json))
-            // the report of the replaced study's results (a new one is written unless
-            // --no-report)
-            .chain((!self.replaces.is_empty()).then_some("report.html"))
-            .collect();
-        super::remove_stale(&self.dir, &old)?;
-        remove_work(&self.work)?;
-        if let Some(a) = guard.as_mut() {
-            a.finished = true;
+        {
+            let mut guard = super::interrupt::swapping();
+            let replaced = (!self.replaces.is_empty()).then_some(self.replaces.as_slice());
+            swap::swap_in(&self.work, &self.dir, json, stale, replaced)?;
+            if let Some(a) = guard.as_mut() {
+                a.finished = true;
+            }
+        }
+        if self.report {
+            super::report::report(&self.dir)?;
         }
         Ok(())
     }
@@ -602,6 +536,7 @@ mod tests {
                 force: false,
                 resume: false,
                 keep,
+                report: false,
             };
             let rd = take(&d, want).unwrap();
             let work = rd.work.clone();

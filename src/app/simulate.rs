@@ -51,6 +51,7 @@ pub fn simulate(
                 force,
                 resume: false,
                 keep: None,
+                report: false,
             },
         )?),
         None => None,

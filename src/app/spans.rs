@@ -25,6 +25,8 @@ pub struct SpansOptions {
     pub out: Option<PathBuf>,
     /// Show progress bars on stderr.
     pub progress: bool,
+    /// Write the report once the result is in (not `--no-report`).
+    pub report: bool,
     /// Replace the finished result of a different study in the output folder.
     pub force: bool,
 }
@@ -44,6 +46,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
         force: o.force,
         resume: false,
         keep: None,
+        report: o.report,
         identity: Vec::new(),
     };
     let study = prepare(study, &spec)?;
@@ -110,6 +113,7 @@ pub fn command(a: &crate::cli::SpansArgs, quiet: bool) -> Result<(), AppError> {
         samples: a.samples,
         out: a.run.out.clone(),
         progress: !a.run.json && !quiet,
+        report: !a.run.no_report,
     };
     let (r, dir) = spans(&s, &opts)?;
     if a.run.json {
@@ -118,5 +122,5 @@ pub fn command(a: &crate::cli::SpansArgs, quiet: bool) -> Result<(), AppError> {
         print!("{}", spans_table(&r));
         println!("wrote {}", dir.display());
     }
-    super::report_unless(&a.run, quiet, &dir)
+    super::say_report(&a.run, quiet, &dir)
 }

@@ -26,6 +26,8 @@ pub struct TolOptions {
     pub out: Option<PathBuf>,
     /// Show progress bars on stderr.
     pub progress: bool,
+    /// Write the report once the result is in (not `--no-report`).
+    pub report: bool,
     /// Replace the finished result of a different study in the output folder.
     pub force: bool,
 }
@@ -49,6 +51,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
         force: o.force,
         resume: false,
         keep: None,
+        report: o.report,
         identity: vec![(
             "method",
             serde_json::to_value(o.method).expect("method serialises"),
@@ -100,6 +103,7 @@ pub fn command(a: &crate::cli::ToleranceArgs, quiet: bool) -> Result<(), AppErro
         method: a.method,
         out: a.run.out.clone(),
         progress: !a.run.json && !quiet,
+        report: !a.run.no_report,
     };
     let (r, dir) = tolerance(&s, &opts)?;
     if a.run.json {
@@ -108,5 +112,5 @@ pub fn command(a: &crate::cli::ToleranceArgs, quiet: bool) -> Result<(), AppErro
         print!("{}", crate::report::text::tolerance::tolerance_table(&r));
         println!("wrote {}", dir.display());
     }
-    super::report_unless(&a.run, quiet, &dir)
+    super::say_report(&a.run, quiet, &dir)
 }

@@ -19,15 +19,23 @@ pub const MAX_ELEMENTS: usize = 50_000;
 /// about 3.3 GB at the budget on the paper's 50 supports.
 pub const MAX_STEPS: usize = 1_000_000;
 
-/// Most time steps × surrogate lanes of a study: 49 million, the step budget on the paper's 50
-/// supports (49 lanes), so about 3.1 GiB of surrogate. `montecarlo`, `tolerance`, `asbuilt` and
-/// `spans` build the surrogate; a study is held to it for every command, so `check` judges it
-/// once. Before (issue 20), 2 000 supports at 1 m spans (110 880 steps × 1 999 lanes, 15 GB)
-/// passed `check` and aborted on allocation in the run.
-pub const MAX_LANE_STEPS: usize = 49_000_000;
+/// Most time steps × surrogate lanes of a study: 30 million, 31× the paper case's 0.96 million
+/// (19 551 steps × 49 lanes). A whole run takes about 107 bytes per lane-step (surrogate, modal
+/// basis and the run's copies; measured in the review of issue 20: 4.8 GB RSS for `montecarlo
+/// --samples 100` of 900 supports at 1 m spans, 49 957 steps × 899 lanes = 44.9 million), so
+/// about 3.2 GB at the budget, under the 4 GiB memory budget of a run. `montecarlo`,
+/// `tolerance`, `asbuilt` and `spans` build the surrogate; a study is held to it for every
+/// command, so `check` judges it once. Before (issue 20), 2 000 supports at 1 m spans (110 880
+/// steps × 1 999 lanes, 15 GB) passed `check` and aborted on allocation in the run, and at 49
+/// million 900 supports passed and took 4.8 GB.
+pub const MAX_LANE_STEPS: usize = 30_000_000;
 
 /// Memory of the affine surrogate per time step and lane [bytes] (measured, modal solver).
 const SURROGATE_BYTES_PER_STEP_LANE: f64 = 68.0;
+
+/// Memory of a whole surrogate run per lane and time step [bytes] (measured: see
+/// [`MAX_LANE_STEPS`]).
+const RUN_BYTES_PER_LANE_STEP: f64 = 107.0;
 
 /// Memory of the model build per rail element [bytes] (measured, modal solver).
 const BUILD_BYTES_PER_ELEMENT: f64 = 18e3;
@@ -196,13 +204,13 @@ fn check_lanes(s: &ModelSettings, section: &Section, steps: f64) -> Result<(), M
         value,
         &format!(
             "{lanes} surrogate lanes × {} time steps = {} exceed the budget of {MAX_LANE_STEPS} \
-             lane-steps per study (the surrogate of montecarlo, tolerance, asbuilt and spans \
-             would hold about {}, {SURROGATE_BYTES_PER_STEP_LANE} bytes per step and lane); use \
-             fewer supports, a larger run.dt_ms or a higher run.speed_kmh \
-             (docs/reference/study-file.md, size budgets)",
+             lane-steps per study (a run of montecarlo, tolerance, asbuilt or spans would take \
+             about {}, {RUN_BYTES_PER_LANE_STEP} bytes per lane-step); use fewer supports, a \
+             larger run.dt_ms or a higher run.speed_kmh (docs/reference/study-file.md, size \
+             budgets)",
             count(steps),
             count(lanes * steps),
-            gib(lanes * steps * SURROGATE_BYTES_PER_STEP_LANE),
+            gib(lanes * steps * RUN_BYTES_PER_LANE_STEP),
         ),
     ))
 }

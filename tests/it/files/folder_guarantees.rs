@@ -3,7 +3,7 @@
 //! folder", "Ctrl-C") and items 1, 2, 3 and 6 of "What to build".
 //! Setup: the `ocrtol` binary on the bundled paper study with few samples: a folder seeded with
 //! symlinks at every name a run creates (the old write probe, the temporary folder, a
-//! temporary file, a result); a `montecarlo` rerun killed (test hook `OCRTOL_FAULT_AT_RENAME`,
+//! temporary file, a result); a `montecarlo` rerun killed (test hook `OCRTOL_FAULT_AT_STEP`,
 //! an abort like a kill) just before each rename of its final move in turn; a `tolerance` run
 //! of another speed into a `montecarlo` folder; SIGINT during a `montecarlo` run.
 //! Goal: no symlink's target is written or created; after a kill at any rename the folder holds
@@ -76,7 +76,7 @@ fn a_kill_at_every_rename_of_the_move_keeps_a_complete_result() {
     loop {
         let st = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
             .args(mc_args(o, "20", "3"))
-            .env("OCRTOL_FAULT_AT_RENAME", k.to_string())
+            .env("OCRTOL_FAULT_AT_STEP", k.to_string())
             .output()
             .unwrap();
         if st.status.success() {
@@ -98,7 +98,7 @@ fn a_kill_at_every_rename_of_the_move_keeps_a_complete_result() {
         k += 1;
         assert!(k < 40, "the move never finished");
     }
-    assert!(k > 5, "only {k} renames: the hook did not fire");
+    assert!(k > 5, "only {k} steps: the hook did not fire");
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -137,17 +137,30 @@ fn another_study_is_refused_before_any_work_and_force_replaces_it() {
     }
     assert_eq!(files(Path::new(o)), before, "a file changed");
     assert!(!Path::new(o).join(".partial-tolerance").exists());
-    let mut forced = tol.to_vec();
+    // forced, with the report (the review found --force left the other study's CSV files, so
+    // the report failed: "summary.json: missing (it belongs to samples.csv)")
+    let mut forced: Vec<&str> = tol
+        .iter()
+        .copied()
+        .filter(|a| *a != "--no-report")
+        .collect();
     forced.push("--force");
     let (code, _, err) = run(&forced);
     assert_eq!(code, 0, "{err}");
     let after = files(Path::new(o));
-    assert!(after.contains_key("tolerance.json"));
-    assert!(
-        !after.contains_key("summary.json"),
-        "the other study's result kept"
-    );
-    assert!(!after.contains_key("report.html"), "its report kept");
+    assert!(after.contains_key("tolerance.json") && after.contains_key("report.html"));
+    for gone in [
+        "summary.json",
+        "samples.csv",
+        "example_offsets.csv",
+        "histogram_std.svg",
+    ] {
+        assert!(
+            before.contains_key(gone) && !after.contains_key(gone),
+            "{gone}: the other study's file kept"
+        );
+    }
+    assert_ne!(after["report.html"], before["report.html"]);
     let rec = String::from_utf8_lossy(&after["study.resolved.toml"]).into_owned();
     assert!(rec.contains("speed_kmh = 100.0"), "{rec}");
     std::fs::remove_dir_all(&d).unwrap();
@@ -214,5 +227,93 @@ fn sigint_keeps_the_finished_cases_and_resume_says_so() {
     let (code, _, err) = run(&args);
     assert_eq!(code, 2, "{err}");
     assert!(!none.exists(), "an empty folder was left");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Copies the files of `from` (not its hidden entries) into the new folder `to`.
+fn copy_files(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for (n, b) in files(from) {
+        std::fs::write(to.join(n), b).unwrap();
+    }
+}
+
+// Source: review of issue 20 (a kill during a `--force` move over another study's results left
+// a mixed folder for good: the next command completed the move but not the removals, and
+// `report` failed with "different physics").
+// Setup: a folder of study A (`montecarlo` and `tolerance`, 300 samples, with the report); a
+// forced `montecarlo` of study B (20 samples, one σ) over a copy of it, aborted before every third step
+// of its move (a withdrawal, a rename or a removal) until it finishes.
+// Goal: at every kill, the folder holds either A's whole result (its summary.json and every
+// file byte-identical) or no finished result of A at all; the next command (`report`) completes the move and
+// exits 0, and the folder then holds B's summary.json and none of A's results.
+#[test]
+fn a_kill_during_a_forced_move_never_leaves_a_mixed_folder() {
+    let d = tmpdir("killforce");
+    let tpl = d.join("a");
+    let t = tpl.to_str().unwrap();
+    let all_sigma = [
+        "-q",
+        "montecarlo",
+        PAPER_STUDY,
+        "--samples",
+        "300",
+        "--out",
+        t,
+    ];
+    let (code, _, err) = run(&all_sigma);
+    assert_eq!(code, 0, "{err}");
+    let tol = [
+        "-q",
+        "tolerance",
+        PAPER_STUDY,
+        "--samples",
+        "300",
+        "--out",
+        t,
+    ];
+    let (code, _, err) = run(&tol);
+    assert_eq!(code, 0, "{err}");
+    let a = files(&tpl);
+    let a_hash =
+        serde_json::from_slice::<serde_json::Value>(&a["summary.json"]).unwrap()["study_hash"]
+            .clone();
+    let hash_of = |dir: &Path| -> Option<serde_json::Value> {
+        let bytes = std::fs::read(dir.join("summary.json")).ok()?;
+        Some(serde_json::from_slice::<serde_json::Value>(&bytes).ok()?["study_hash"].clone())
+    };
+    let mut k = 1;
+    loop {
+        let f = d.join(format!("f{k}"));
+        copy_files(&tpl, &f);
+        let st = Command::new(env!("CARGO_BIN_EXE_ocrtol"))
+            .args(mc_args(f.to_str().unwrap(), "20", "3"))
+            .arg("--force")
+            .env("OCRTOL_FAULT_AT_STEP", k.to_string())
+            .output()
+            .unwrap();
+        let done = st.status.success();
+        if !done {
+            assert!(st.status.code().is_none(), "k = {k}: not killed: {st:?}");
+            if hash_of(&f) == Some(a_hash.clone()) {
+                assert!(files(&f) == a, "k = {k}: A's summary.json beside B's files");
+            }
+            let (code, _, err) = run(&["report", f.to_str().unwrap()]);
+            assert_eq!(code, 0, "k = {k}: {err}");
+        }
+        let now = files(&f);
+        assert!(
+            !now.contains_key("tolerance.json"),
+            "k = {k}: A's tolerance kept"
+        );
+        assert!(hash_of(&f).is_some_and(|h| h != a_hash), "k = {k}");
+        assert!(!f.join(".partial-montecarlo").exists(), "k = {k}");
+        if done {
+            break;
+        }
+        k += 3;
+        assert!(k < 80, "the move never finished");
+    }
+    assert!(k > 6, "only {k} steps: the hook did not fire");
     std::fs::remove_dir_all(&d).unwrap();
 }

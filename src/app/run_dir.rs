@@ -463,7 +463,13 @@ impl RunDir {
             }
         }
         if self.report {
-            super::report::report(&self.dir)?;
+            super::report::report(&self.dir).map_err(|e| {
+                AppError::Failed(format!(
+                    "the result is in {dir}, but its report could not be written: {e}; `ocrtol \
+                     report {dir}` writes it",
+                    dir = self.dir.display()
+                ))
+            })?;
         }
         Ok(())
     }

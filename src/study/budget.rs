@@ -13,11 +13,12 @@ use crate::units::short;
 /// at 18 100 elements, 0.85 GB and 7.2 s at 48 270), so about 0.9 GB at the budget.
 pub const MAX_ELEMENTS: usize = 50_000;
 
-/// Most time steps of one simulation: 1 000 000, about 51× the paper case's 19 551 (0.5 ms at
-/// 130 km/h over 353 m). The affine surrogate of `montecarlo`, `tolerance` and `spans` holds
-/// about 68 bytes per time step and lane (measured: 0.68 GB at 195 508 steps and 49 lanes), so
-/// about 3.3 GB at the budget on the paper's 50 supports.
-pub const MAX_STEPS: usize = 1_000_000;
+/// Most time steps of one simulation: 600 000, about 31× the paper case's 19 551 (0.5 ms at
+/// 130 km/h over 353 m), so that the paper's 50 supports at the budget (29.4 million
+/// lane-steps) stay within [`MAX_LANE_STEPS`]. The affine surrogate of `montecarlo`,
+/// `tolerance` and `spans` holds about 68 bytes per time step and lane (measured: 0.68 GB at
+/// 195 508 steps and 49 lanes), so about 2.0 GB at the budget on the paper's 50 supports.
+pub const MAX_STEPS: usize = 600_000;
 
 /// Most time steps × surrogate lanes of a study: 30 million, 31× the paper case's 0.96 million
 /// (19 551 steps × 49 lanes). A whole run takes about 107 bytes per lane-step (surrogate, modal

@@ -206,7 +206,7 @@ fn timed(tag: &str, command: &str, toml: &str) -> (i32, String, f64) {
 }
 
 // What: studies whose counts are beyond the study budgets (docs/reference/study-file.md, size budgets:
-// 1 000 000 time steps, 50 000 rail elements). Setup: `run.speed_kmh = 0.001` (2.5e9 steps;
+// 600 000 time steps, 50 000 rail elements). Setup: `run.speed_kmh = 0.001` (2.5e9 steps;
 // before the budget `simulate` and `check` aborted on a 122 GB allocation, exit 134),
 // `run.dt_ms = 1e-5`, `rail.element_length_m = 0.005` (72 400 elements; at 1e-5, 3.6e7 elements,
 // `check` hung; since issue 20 1e-5 is below the key's plausible range of 1 mm and refused so),
@@ -225,8 +225,8 @@ fn beyond_the_budgets_is_refused_fast() {
                 "run.speed_kmh = 0.001 km/h",
                 "2.54e9 time steps",
                 "GiB",
-                "1000000 steps",
-                "speed_kmh ≥ 2.55 km/h",
+                "600000 steps",
+                "speed_kmh ≥ 4.24 km/h",
             ],
         ),
         (
@@ -237,7 +237,7 @@ fn beyond_the_budgets_is_refused_fast() {
                 "run.dt_ms = 0.00001 ms",
                 "time steps",
                 "GiB",
-                "dt_ms ≥ 0.00978 ms",
+                "dt_ms ≥ 0.0163 ms",
             ],
         ),
         (

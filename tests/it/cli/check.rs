@@ -177,7 +177,11 @@ fn check_and_run_agree_on_a_failing_modal_basis() {
         args.extend(["--out", outdir.to_str().unwrap()]);
         let (code2, _, err2) = run(&args);
         assert_eq!(code2, 2, "{tag}: run exit {code2}: {err2}");
-        let message = |e: &str| e.split(": ").skip(1).collect::<Vec<_>>().join(": ");
+        // the error lines (a run also prints the study's plausibility warnings first)
+        let message = |e: &str| {
+            let line = e.lines().find(|l| l.starts_with("error: ")).unwrap_or(e);
+            line.split(": ").skip(1).collect::<Vec<_>>().join(": ")
+        };
         assert_eq!(message(&err), message(&err2), "{tag}: check and run differ");
     }
     std::fs::remove_dir_all(&d).unwrap();

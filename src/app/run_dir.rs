@@ -195,6 +195,10 @@ impl Drop for RunDir {
         {
             return;
         }
+        // a move that failed part-way: kept for the next command to complete
+        if self.work.join(swap::JOURNAL).exists() {
+            return;
+        }
         let _ = std::fs::remove_dir_all(&self.work);
     }
 }
@@ -233,14 +237,14 @@ pub fn check_record(
     body: &str,
     force: bool,
 ) -> Result<Vec<&'static str>, AppError> {
-    let Some(there) = recorded_study(dir) else {
-        return Ok(Vec::new());
-    };
     let finished: Vec<(&str, &'static str)> = RESULTS
         .iter()
         .copied()
         .filter(|(_, f)| dir.join(f).exists())
         .collect();
+    let Some(there) = recorded_study(dir) else {
+        return check_hashes(dir, command, &finished, body, force);
+    };
     if there == body || finished.is_empty() {
         return Ok(Vec::new());
     }
@@ -267,6 +271,46 @@ pub fn check_record(
         } else {
             String::new()
         }
+    )))
+}
+
+/// Without a study record: refuses (exit code 2, unless `force`) when a finished result in
+/// `dir` carries a `study_hash` other than this run's; returns the results a forced run
+/// replaces.
+fn check_hashes(
+    dir: &Path,
+    command: &str,
+    finished: &[(&str, &'static str)],
+    body: &str,
+    force: bool,
+) -> Result<Vec<&'static str>, AppError> {
+    let hash = crate::results::resolved::fnv_hex(body);
+    let other: Vec<(&str, &'static str)> = finished
+        .iter()
+        .copied()
+        .filter(|(_, f)| {
+            let v = std::fs::read(dir.join(f))
+                .ok()
+                .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
+            v.and_then(|v| v.get("study_hash").cloned()) != Some(hash.clone().into())
+        })
+        .collect();
+    if other.is_empty() {
+        return Ok(Vec::new());
+    }
+    if force {
+        return Ok(finished.iter().map(|(_, f)| *f).collect());
+    }
+    Err(AppError::BadInput(format!(
+        "output folder {}: it holds results of a different study ({}) and no study.resolved.toml \
+         to compare with; this `{command}` run has study_hash {hash}. Nothing was changed. To \
+         keep them, write this run elsewhere with --out; to replace them, add --force",
+        dir.display(),
+        other
+            .iter()
+            .map(|(c, f)| made_by(dir, c, f))
+            .collect::<Vec<_>>()
+            .join(", ")
     )))
 }
 

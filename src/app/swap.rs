@@ -20,10 +20,42 @@ use super::run_dir::{RESULTS, work_dir};
 /// The journal of a move: what to remove before and after its renames.
 pub const JOURNAL: &str = ".remove-after-move";
 
-/// Extensions of the files a command writes into a results folder: with `--force` over
-/// another study, the files of these types that the new result does not have are that study's
-/// and are removed.
-const RESULT_EXTENSIONS: [&str; 6] = ["csv", "json", "svg", "html", "toml", "txt"];
+/// The files a command or the report writes into a results folder besides those the report
+/// reads ([`crate::report::inputs::FILES`]): with `--force` over another study, those of them
+/// that the new result does not have are that study's and are removed. Nothing else in the
+/// folder (a user's notes, a survey, a study file) is touched.
+const OUTPUTS: [&str; 21] = [
+    "report.html",
+    "inputs.csv",
+    "candidates.csv",
+    "indicators.json",
+    "contact_force.csv",
+    "offsets_mm.txt",
+    "verdict.json",
+    "plan.csv",
+    "contact_force.svg",
+    "corrected_force.svg",
+    "nominal_force.svg",
+    "p_loss_rare.svg",
+    "profiles.svg",
+    "sensitivity.svg",
+    "spans_length.svg",
+    "spans_speed.svg",
+    "static_profile.svg",
+    "std_quantiles.svg",
+    "surveyed_force.svg",
+    "thresholds_cdf.svg",
+    "study.resolved.toml",
+];
+
+/// Whether `name` is a file ocrtol writes into a results folder.
+fn is_output(name: &str) -> bool {
+    let figure = |prefix: &str| name.starts_with(prefix) && name.ends_with(".svg");
+    crate::report::inputs::FILES.contains(&name)
+        || OUTPUTS.contains(&name)
+        || figure("histogram_")
+        || figure("exceedance_")
+}
 
 /// Test hook: with the environment variable `OCRTOL_FAULT_AT_STEP=k`, the process aborts just
 /// before the k-th step (a rename or a removal, 1 = the first) of the moves into a results
@@ -45,6 +77,10 @@ fn failed(what: String) -> AppError {
 fn remove_all(dir: &Path, names: &[String]) -> Result<(), AppError> {
     for n in names {
         fault_point();
+        // a folder of that name is not ocrtol's: left alone
+        if std::fs::symlink_metadata(dir.join(n)).is_ok_and(|m| m.is_dir()) {
+            continue;
+        }
         super::remove_stale(dir, &[n.as_str()])?;
     }
     Ok(())
@@ -64,20 +100,14 @@ fn to_move(work: &Path, json: &str) -> Result<Vec<String>, AppError> {
     Ok(names)
 }
 
-/// The result files in `dir` (regular files of [`RESULT_EXTENSIONS`], not hidden) that are not
-/// among `kept`.
+/// The files ocrtol writes ([`is_output`]) that are in `dir` but not among `kept`.
 fn other_results(dir: &Path, kept: &[String]) -> Result<Vec<String>, AppError> {
     let mut out: Vec<String> = std::fs::read_dir(dir)
         .map_err(|e| failed(format!("cannot list {}: {e}", dir.display())))?
         .filter_map(|e| e.ok())
         .filter(|e| e.file_type().is_ok_and(|t| t.is_file() || t.is_symlink()))
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| !n.starts_with('.') && !kept.contains(n))
-        .filter(|n| {
-            Path::new(n)
-                .extension()
-                .is_some_and(|x| RESULT_EXTENSIONS.iter().any(|r| x == *r))
-        })
+        .filter(|n| is_output(n) && !kept.contains(n))
         .collect();
     out.sort();
     Ok(out)
@@ -176,6 +206,22 @@ pub fn swap_in(
     clean_up(work, dir, &j.remove)
 }
 
+/// The finished results in `dir` of a study other than the one the temporary folder `work`
+/// records (None when the records agree or there is none in `work`).
+fn replaced_by(dir: &Path, work: &Path) -> Option<Vec<&'static str>> {
+    let new = super::run_dir::recorded_study(work)?;
+    let old = super::run_dir::recorded_study(dir);
+    if old.as_deref() == Some(new.as_str()) {
+        return None;
+    }
+    let finished: Vec<&'static str> = RESULTS
+        .iter()
+        .map(|(_, f)| *f)
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    (!finished.is_empty()).then_some(finished)
+}
+
 /// Completes every move a kill interrupted in `dir`: a temporary folder that holds its
 /// command's JSON file (written only once the run is done) or a journal is finished as
 /// [`swap_in`] would have (withdraw, move, remove), with a note on stderr. Called with the
@@ -189,13 +235,18 @@ pub fn recover(dir: &Path) -> Result<(), AppError> {
         if journal.is_none() && !unmoved {
             continue;
         }
-        let j = journal.unwrap_or_default();
-        if unmoved {
-            // the withdrawal may not have been done; once the JSON file is in, it was
-            remove_all(dir, &j.withdraw)?;
+        match journal {
+            Some(j) => {
+                if unmoved {
+                    // the withdrawal may not have been done; once the JSON file is in, it was
+                    remove_all(dir, &j.withdraw)?;
+                }
+                rename_all(&work, dir, &to_move(&work, json)?)?;
+                clean_up(&work, dir, &j.remove)?;
+            }
+            // killed before its journal was written: the move as the run would have made it
+            None => swap_in(&work, dir, json, &[], replaced_by(dir, &work).as_deref())?,
         }
-        rename_all(&work, dir, &to_move(&work, json)?)?;
-        clean_up(&work, dir, &j.remove)?;
         eprintln!(
             "note: completed the move of the `{command}` result that an interrupted run left in \
              {} into {}",

@@ -137,6 +137,14 @@ fn another_study_is_refused_before_any_work_and_force_replaces_it() {
     }
     assert_eq!(files(Path::new(o)), before, "a file changed");
     assert!(!Path::new(o).join(".partial-tolerance").exists());
+    // without the study record, the results' study_hash still refuses it (the second review
+    // found it mixed in)
+    let record = Path::new(o).join("study.resolved.toml");
+    std::fs::remove_file(&record).unwrap();
+    let (code, _, err) = run(&tol);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no study.resolved.toml"), "{err}");
+    std::fs::write(&record, &before["study.resolved.toml"]).unwrap();
     // forced, with the report (the review found --force left the other study's CSV files, so
     // the report failed: "summary.json: missing (it belongs to samples.csv)")
     let mut forced: Vec<&str> = tol
@@ -145,9 +153,41 @@ fn another_study_is_refused_before_any_work_and_force_replaces_it() {
         .filter(|a| *a != "--no-report")
         .collect();
     forced.push("--force");
+    // files of the user's in the folder are not the other study's (the second review found
+    // --force removed every .csv, .json, .svg, .html, .toml and .txt there)
+    let mine = [
+        "notes.txt",
+        "survey.csv",
+        "my-data.json",
+        "sketch.svg",
+        "mystudy.toml",
+    ];
+    for m in mine {
+        std::fs::write(Path::new(o).join(m), "mine").unwrap();
+    }
+    // a move that fails part-way (a folder where a file goes) keeps its journal, and the next
+    // run completes it first (the review found the old result lost and the folder mixed)
+    let obstacle = Path::new(o).join("thresholds.csv");
+    std::fs::create_dir(&obstacle).unwrap();
+    let (code, _, err) = run(&forced);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        Path::new(o)
+            .join(".partial-tolerance/.remove-after-move")
+            .exists()
+    );
+    std::fs::remove_dir(&obstacle).unwrap();
     let (code, _, err) = run(&forced);
     assert_eq!(code, 0, "{err}");
+    assert!(err.contains("completed the move"), "{err}");
     let after = files(Path::new(o));
+    for m in mine {
+        assert_eq!(
+            after.get(m).map(Vec::as_slice),
+            Some(&b"mine"[..]),
+            "{m} removed"
+        );
+    }
     assert!(after.contains_key("tolerance.json") && after.contains_key("report.html"));
     for gone in [
         "summary.json",

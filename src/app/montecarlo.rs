@@ -104,15 +104,12 @@ fn check_case(case: &CaseResult) -> Result<(), AppError> {
 /// What the temporary folder `work` of a run of `total` σ cases keeps for `--resume`, in words
 /// ("3 of 4 σ cases"); None when it keeps no finished case.
 fn kept_cases(work: &Path, total: usize) -> Option<String> {
-    let bytes = std::fs::read(work.join(PROGRESS)).ok()?;
-    let prog: McProgress = serde_json::from_slice(&bytes).ok()?;
-    let k = prog.cases.len();
+    let k = read_progress(work).ok()?.cases.len();
     (k > 0).then(|| format!("{k} of {total} σ case{}", if total == 1 { "" } else { "s" }))
 }
 
-/// The finished cases of an interrupted run in `work` that `--resume` can continue: the
-/// progress file when it belongs to `identity`, else why not.
-fn resumable(work: &Path, identity: &Identity) -> Result<McProgress, String> {
+/// The progress file of an interrupted run in `work`, or why it cannot be read.
+fn read_progress(work: &Path) -> Result<McProgress, String> {
     let p = work.join(PROGRESS);
     let bytes = std::fs::read(&p).map_err(|_| {
         format!(
@@ -120,8 +117,13 @@ fn resumable(work: &Path, identity: &Identity) -> Result<McProgress, String> {
             p.display()
         )
     })?;
-    let prog: McProgress = serde_json::from_slice(&bytes)
-        .map_err(|e| format!("{} cannot be read ({e})", p.display()))?;
+    serde_json::from_slice(&bytes).map_err(|e| format!("{} cannot be read ({e})", p.display()))
+}
+
+/// The finished cases of an interrupted run in `work` that `--resume` can continue: the
+/// progress file when it belongs to `identity`, else why not.
+fn resumable(work: &Path, identity: &Identity) -> Result<McProgress, String> {
+    let prog = read_progress(work)?;
     let v = serde_json::to_value(&prog).map_err(|e| e.to_string())?;
     if let Some(d) = super::run_dir::differs(&v, identity) {
         return Err(format!(

@@ -168,8 +168,8 @@ pub struct RunDir {
     /// The temporary folder the run writes to.
     pub work: PathBuf,
     keep: Option<Keep>,
-    /// Finished results of other commands that belong to the study this run replaces (with
-    /// `--force`): removed once this run's result is in.
+    /// The JSON files of the finished results of the study this run replaces (with `--force`):
+    /// withdrawn before its move, their files removed after it ([`swap::swap_in`]).
     replaces: Vec<&'static str>,
     /// Write the report once the result is in.
     report: bool,
@@ -212,6 +212,20 @@ pub(crate) const RESULTS: [(&str, &str); 5] = [
     ("asbuilt", "verdict.json"),
 ];
 
+/// The finished results in `dir`: (command, its JSON file) of each that is there.
+pub(crate) fn finished(dir: &Path) -> Vec<(&'static str, &'static str)> {
+    RESULTS
+        .iter()
+        .copied()
+        .filter(|(_, f)| dir.join(f).exists())
+        .collect()
+}
+
+/// The JSON file `path` parsed (None when it cannot be read or parsed).
+fn read_json(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_slice(&std::fs::read(path).ok()?).ok()
+}
+
 /// The study's TOML recorded in `dir/study.resolved.toml` (without the header comment and the
 /// `[derived]` table: what [`super::study_hash`] hashes); None when there is no such file.
 pub fn recorded_study(dir: &Path) -> Option<String> {
@@ -231,17 +245,13 @@ pub fn recorded_study(dir: &Path) -> Option<String> {
 /// finished result of any command is in `dir`, the run would mix studies in one folder, so it
 /// is refused (exit code 2) naming the keys that differ, unless `force`. Returns the finished
 /// results of the other study that a forced run replaces (removed after its swap).
-pub fn check_record(
+fn check_record(
     dir: &Path,
     command: &str,
     body: &str,
     force: bool,
 ) -> Result<Vec<&'static str>, AppError> {
-    let finished: Vec<(&str, &'static str)> = RESULTS
-        .iter()
-        .copied()
-        .filter(|(_, f)| dir.join(f).exists())
-        .collect();
+    let finished = finished(dir);
     let Some(there) = recorded_study(dir) else {
         return check_hashes(dir, command, &finished, body, force);
     };
@@ -289,10 +299,8 @@ fn check_hashes(
         .iter()
         .copied()
         .filter(|(_, f)| {
-            let v = std::fs::read(dir.join(f))
-                .ok()
-                .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok());
-            v.and_then(|v| v.get("study_hash").cloned()) != Some(hash.clone().into())
+            read_json(&dir.join(f)).and_then(|v| v.get("study_hash").cloned())
+                != Some(hash.clone().into())
         })
         .collect();
     if other.is_empty() {
@@ -316,9 +324,7 @@ fn check_hashes(
 
 /// "summary.json of `montecarlo` (made by `ocrtol montecarlo …`)": a finished result in words.
 fn made_by(dir: &Path, command: &str, json: &str) -> String {
-    let line = std::fs::read(dir.join(json))
-        .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+    let line = read_json(&dir.join(json))
         .and_then(|v| v.get("command_line")?.as_str().map(str::to_string));
     match line {
         Some(l) => format!("{json} of `{command}`, made by `{l}`"),
@@ -339,10 +345,7 @@ fn check_own(
     if force || !finished.exists() {
         return Ok(());
     }
-    let what = match std::fs::read(&finished)
-        .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-    {
+    let what = match read_json(&finished) {
         None => Some(("cannot be read".to_string(), String::new())),
         Some(v) => differs(&v, identity).map(|d| {
             let field = |k: &str| v.get(k).and_then(|s| s.as_str()).unwrap_or("?").to_string();

@@ -214,10 +214,9 @@ fn replaced_by(dir: &Path, work: &Path) -> Option<Vec<&'static str>> {
     if old.as_deref() == Some(new.as_str()) {
         return None;
     }
-    let finished: Vec<&'static str> = RESULTS
-        .iter()
-        .map(|(_, f)| *f)
-        .filter(|f| dir.join(f).exists())
+    let finished: Vec<&'static str> = super::run_dir::finished(dir)
+        .into_iter()
+        .map(|(_, f)| f)
         .collect();
     (!finished.is_empty()).then_some(finished)
 }

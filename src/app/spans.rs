@@ -11,8 +11,8 @@ use crate::layout;
 use crate::report::files::write_atomic;
 use crate::report::text::spans::spans_table;
 use crate::results::spans::{
-    BestReport, CANDIDATES, LAYOUTS, LayoutReport, SPANS, SpansReport, candidates_csv, layouts_csv,
-    spans_units,
+    BestReport, CANDIDATES, ChartEntryReport, LAYOUTS, LayoutReport, SPANS, SpansReport,
+    SpeedSpansReport, candidates_csv, layouts_csv, spans_units,
 };
 use crate::study::Study;
 
@@ -90,8 +90,20 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
             layout: LayoutReport::from(&b.best),
             note: b.note.clone(),
         }),
+        design_chart: r
+            .chart
+            .iter()
+            .flat_map(|c| c.entries.iter().map(ChartEntryReport::from))
+            .collect(),
+        admissible_spans: r
+            .chart
+            .iter()
+            .flat_map(|c| c.admissible.iter().map(SpeedSpansReport::from))
+            .collect(),
+        chart_evaluations: r.chart.as_ref().map_or(0, |c| c.evaluations),
         layouts_s: phase("layouts"),
         refinement_s: phase("refinement"),
+        chart_s: phase("chart"),
         elapsed_s: t0.elapsed().as_secs_f64(),
     };
     super::finite::check(SPANS, &report)?;

@@ -34,6 +34,9 @@ pub struct Outcome {
     pub nominal: Nominal,
     /// Whether the nominal section loses contact in the window.
     pub nominal_contact_loss: bool,
+    /// Largest static sag of the rail between adjacent supports from their chord [m]
+    /// ([`Simulator::static_sag`]).
+    pub static_sag_m: f64,
     /// Largest admissible σ [mm], None when no σ is admissible.
     pub sigma_star_mm: Option<f64>,
     /// The tolerance to specify ±k·σ* [mm].
@@ -97,6 +100,7 @@ pub fn evaluate_with(study: &Study, parts: &SharedParts) -> Result<Outcome, SimE
             std,
         },
         nominal_contact_loss: ind.contact_loss,
+        static_sag_m: sim.static_sag(),
         sigma_star_mm,
         tolerance_mm,
         active_limit,

@@ -2,6 +2,7 @@
 //! lengths, speeds and further study keys; σ* of every layout; and the refinement of the best
 //! grid point with argmin. Pure: no files, no terminal (progress through an observer).
 
+pub mod chart;
 pub mod evaluate;
 pub mod optimise;
 pub mod rule;
@@ -104,6 +105,8 @@ pub struct SpanStudy {
     pub optimum: Option<Optimum>,
     /// Every candidate evaluated for the optimum (empty without an optimisation).
     pub candidates: Vec<Candidate>,
+    /// The design chart, when `[spans] achievable_sigma_mm` asks for it.
+    pub chart: Option<chart::DesignChart>,
     /// Distinct layouts evaluated for the table (equal ones are evaluated once).
     pub distinct_layouts: usize,
     /// Distinct element matrices computed for all layouts (each built once and shared).
@@ -175,7 +178,8 @@ fn spans_of(base: &Study) -> Result<SpansSettings, SimError> {
 }
 
 /// Runs a span study: every layout (in parallel, identical results for any thread count), then
-/// the refinement. `progress` sees the phases `layouts` and `refinement`.
+/// the refinement and the design chart. `progress` sees the phases `layouts`, `refinement` and
+/// `chart`.
 pub fn run(base: &Study, progress: &dyn Observe) -> Result<SpanStudy, SimError> {
     let spans = spans_of(base)?;
     let list = cases(base, &spans)?;
@@ -231,10 +235,24 @@ pub fn run(base: &Study, progress: &dyn Observe) -> Result<SpanStudy, SimError> 
         }
         _ => (None, Vec::new()),
     };
+    let achievable = spans.achievable_sigma();
+    let chart = if achievable.is_empty() {
+        None
+    } else {
+        let input = chart::ChartInput {
+            base,
+            spans: &spans,
+            achievable: &achievable,
+            max_sag: base.limits.max_static_sag_mm.map(|m| m * 1e-3),
+            parts: &parts,
+        };
+        Some(chart::chart(&input, &layouts, progress)?)
+    };
     Ok(SpanStudy {
         layouts,
         optimum,
         candidates,
+        chart,
         distinct_layouts: distinct.len(),
         shared_elements: parts.elements.len(),
         shared_filters: parts.filters(),

@@ -121,6 +121,14 @@ pub struct Layout {
     pub x_start_m: f64,
 }
 
+impl Layout {
+    /// Supports per kilometre of line with these regular spans (1000 m / L): the count a line
+    /// of this span needs, the end spans of one section left out.
+    pub fn supports_per_km(&self) -> f64 {
+        1000.0 / self.span_m
+    }
+}
+
 /// Every case of a span study, grid first, then the explicit cases. `base` gives the values a
 /// case leaves out.
 pub fn cases(base: &Study, spans: &SpansSettings) -> Result<Vec<Case>, ModelError> {

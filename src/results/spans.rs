@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 
 use super::{ResultHeader, Units, units};
+use crate::layout::chart::{ChartEntry, Reach, SpeedSpans};
 use crate::layout::{self, Candidate, Row, Source, SpanStudy};
 use crate::study::spans::{Objective, OptMethod};
 
@@ -27,6 +28,17 @@ pub fn spans_units() -> Units {
         ("section_m", "m"),
         ("window_m", "m"),
         ("x_start_m", "m"),
+        ("supports_per_km", "1/km"),
+        ("static_sag_mm", "mm"),
+        ("achievable_sigma_mm", "mm"),
+        ("speeds_kmh", "km/h"),
+        ("v_max_kmh", "km/h"),
+        ("bracket_kmh", "km/h"),
+        ("trials", "[km/h, mm]"),
+        ("spans_m", "m"),
+        ("admissible_m", "m"),
+        ("chart_evaluations", "-"),
+        ("chart_s", "s"),
         ("max", "N"),
         ("min", "N"),
         ("mean", "N"),
@@ -74,6 +86,10 @@ pub struct LayoutReport {
     pub x_start_m: f64,
     /// Whether the counts were held fixed (refinement) instead of rounded from the span.
     pub counts_fixed: bool,
+    /// Supports per km of line (1000 m / L).
+    pub supports_per_km: f64,
+    /// Largest static sag of the rail between adjacent supports from their chord [mm].
+    pub static_sag_mm: f64,
     /// Judged nominal window indicators [N].
     pub nominal: layout::Nominal,
     /// Whether the nominal section loses contact in the window.
@@ -108,6 +124,8 @@ impl From<&Row> for LayoutReport {
             window_m: [l.window_m.0, l.window_m.1],
             x_start_m: l.x_start_m,
             counts_fixed: r.case.fixed_counts.is_some(),
+            supports_per_km: l.supports_per_km(),
+            static_sag_mm: o.static_sag_m * 1e3,
             nominal: o.nominal,
             nominal_contact_loss: o.nominal_contact_loss,
             sigma_star_mm: o.sigma_star_mm,
@@ -153,6 +171,91 @@ pub struct BestReport {
     pub note: String,
 }
 
+/// One line of the design chart in spans.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChartEntryReport {
+    /// The installers' achievable σ X [mm].
+    pub achievable_sigma_mm: f64,
+    /// Regular span L [m].
+    pub span_m: f64,
+    /// Further study keys of the line (dotted path → value).
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// The evaluated speeds of the line [km/h].
+    pub speeds_kmh: Vec<f64>,
+    /// What the speeds say: `root`, `every-speed`, `no-speed` or `sag`.
+    pub reach: Reach,
+    /// The highest speed with σ* ≥ X [km/h] (null unless `reach` = `root`).
+    pub v_max_kmh: Option<f64>,
+    /// The evaluated speeds that bracket the first crossing [km/h].
+    pub bracket_kmh: Option<[f64; 2]>,
+    /// σ* at v_max (root), at the highest speed (every-speed) or the lowest (no-speed) [mm].
+    pub sigma_star_mm: Option<f64>,
+    /// The limit that binds there.
+    pub active_limit: Option<String>,
+    /// Supports per km of line.
+    pub supports_per_km: f64,
+    /// Largest static sag between adjacent supports [mm].
+    pub static_sag_mm: f64,
+    /// Layouts the root search evaluated.
+    pub evaluations: usize,
+    /// (speed [km/h], σ* [mm] or null) of every evaluation of the root search, in order.
+    pub trials: Vec<(f64, Option<f64>)>,
+    /// argmin's termination reason.
+    pub termination: Option<String>,
+    /// The answer in words.
+    pub note: String,
+}
+
+impl From<&ChartEntry> for ChartEntryReport {
+    fn from(e: &ChartEntry) -> Self {
+        let mm = |s: Option<f64>| s.map(|s| s * 1e3);
+        Self {
+            achievable_sigma_mm: e.achievable_sigma_m * 1e3,
+            span_m: e.span_m,
+            parameters: e.set.iter().cloned().collect(),
+            speeds_kmh: e.speeds_kmh.clone(),
+            reach: e.reach,
+            v_max_kmh: e.v_max_kmh,
+            bracket_kmh: e.bracket_kmh,
+            sigma_star_mm: mm(e.sigma_star_m),
+            active_limit: e.active_limit.clone(),
+            supports_per_km: e.supports_per_km,
+            static_sag_mm: e.static_sag_m * 1e3,
+            evaluations: e.evaluations,
+            trials: e.trials.iter().map(|&(v, s)| (v, mm(s))).collect(),
+            termination: e.termination.clone(),
+            note: e.note.clone(),
+        }
+    }
+}
+
+/// The admissible spans at one speed in spans.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeedSpansReport {
+    /// The installers' achievable σ X [mm].
+    pub achievable_sigma_mm: f64,
+    /// Speed [km/h].
+    pub speed_kmh: f64,
+    /// Further study keys (dotted path → value).
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    /// The evaluated spans at this speed [m].
+    pub spans_m: Vec<f64>,
+    /// Those with σ* ≥ X and the static sag within its limit [m].
+    pub admissible_m: Vec<f64>,
+}
+
+impl From<&SpeedSpans> for SpeedSpansReport {
+    fn from(s: &SpeedSpans) -> Self {
+        Self {
+            achievable_sigma_mm: s.achievable_sigma_m * 1e3,
+            speed_kmh: s.speed_kmh,
+            parameters: s.set.iter().cloned().collect(),
+            spans_m: s.spans_m.clone(),
+            admissible_m: s.admissible_m.clone(),
+        }
+    }
+}
+
 /// spans.json (and the `--json` output).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpansReport {
@@ -180,6 +283,15 @@ pub struct SpansReport {
     pub shared_filters: usize,
     /// The refined optimum (null without `[spans.optimise]`).
     pub best: Option<BestReport>,
+    /// The design chart per span line and achievable σ (empty without
+    /// `[spans] achievable_sigma_mm`).
+    pub design_chart: Vec<ChartEntryReport>,
+    /// The admissible spans per evaluated speed and achievable σ (empty without a chart).
+    pub admissible_spans: Vec<SpeedSpansReport>,
+    /// Layouts evaluated by the design chart's root searches.
+    pub chart_evaluations: usize,
+    /// Wall time of the design chart's root searches [s].
+    pub chart_s: f64,
     /// Wall time of the layouts, of the refinement and in total [s].
     pub layouts_s: f64,
     /// See `layouts_s`.
@@ -226,13 +338,15 @@ fn row_cells(r: &Row, keys: &[String]) -> String {
     }
     let _ = write!(
         s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         l.n_supports,
         l.regular_spans,
         l.window_spans,
         l.section_m,
         l.window_m.0,
         l.window_m.1,
+        l.supports_per_km(),
+        o.static_sag_m * 1e3,
         o.nominal.mean,
         o.nominal.std,
         o.nominal.max,
@@ -254,7 +368,8 @@ fn header_cells(keys: &[String]) -> String {
     }
     s.push_str(
         ",n_supports,regular_spans,window_spans,section_m,window_start_m,window_end_m,\
-         nominal_mean_n,nominal_std_n,nominal_max_n,nominal_min_n,sigma_star_mm,tolerance_mm,\
+         supports_per_km,static_sag_mm,nominal_mean_n,nominal_std_n,nominal_max_n,nominal_min_n,\
+         sigma_star_mm,tolerance_mm,\
          active_limit,no_answer,direct_samples,nominal_contact_loss",
     );
     s

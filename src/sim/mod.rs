@@ -10,6 +10,7 @@ mod modal;
 pub mod newmark;
 mod pantograph;
 pub mod run;
+mod sag;
 pub mod settings;
 pub mod shared;
 pub mod system;

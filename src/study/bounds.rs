@@ -228,7 +228,21 @@ pub const BOUNDS: &[Bound] = &[
         "",
         "tolerances are specified as ±1σ to ±6σ",
     ),
+    b(
+        "limits.max_static_sag_mm",
+        1e-3,
+        1e3,
+        "mm",
+        "rigid-rail spans sag a few millimetres under their own weight",
+    ),
     b("spans.span_m", SPAN.0, SPAN.1, "m", SPAN.2),
+    b(
+        "spans.achievable_sigma_mm",
+        1e-3,
+        1e3,
+        "mm",
+        "installers set supports to within 1-30 mm; σ* is searched up to 1000 mm",
+    ),
     b("spans.cases.span_m", SPAN.0, SPAN.1, "m", SPAN.2),
     b(
         "spans.regular_length_m",

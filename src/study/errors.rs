@@ -128,6 +128,11 @@ pub struct LimitSettings {
     pub confidence: f64,
     /// The specified tolerance is ±k·σ*; k > 0. Default 3.
     pub k_tolerance: f64,
+    /// Largest static sag of the rail under its own weight between two adjacent supports,
+    /// measured from their chord [mm], > 0. Optional; judged by `ocrtol spans` on every layout
+    /// (a property of the span layout, not of the installation errors).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_static_sag_mm: Option<f64>,
 }
 
 impl Default for LimitSettings {
@@ -144,6 +149,7 @@ impl Default for LimitSettings {
             min_exceed_prob: None,
             confidence: 0.95,
             k_tolerance: 3.0,
+            max_static_sag_mm: None,
         }
     }
 }
@@ -249,6 +255,9 @@ impl LimitSettings {
                 self.confidence,
                 "must be in (0.5, 1)",
             ));
+        }
+        if let Some(s) = self.max_static_sag_mm {
+            check_positive("limits.max_static_sag_mm", s)?;
         }
         check_positive("limits.k_tolerance", self.k_tolerance)
     }

@@ -190,6 +190,11 @@ pub struct SpansSettings {
     /// Length of the evaluation window [m], > 0: the window is the central
     /// round(window_length_m / L) regular spans. Default 200 (25 × 8 m).
     pub window_length_m: f64,
+    /// The σ of the support height errors the installers achieve [mm] (one value or a list,
+    /// each > 0): the design chart gives, for every span of the study, the highest speed at which
+    /// σ* ≥ this σ, and for every speed the admissible spans. Optional: no chart without it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub achievable_sigma_mm: Option<Values>,
     /// Refinement of the optimum over one parameter (optional).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub optimise: Option<OptimiseSettings>,
@@ -204,6 +209,7 @@ impl Default for SpansSettings {
             cases: Vec::new(),
             regular_length_m: 344.0,
             window_length_m: 200.0,
+            achievable_sigma_mm: None,
             optimise: None,
         }
     }
@@ -265,10 +271,28 @@ impl SpansSettings {
                 }
             }
         }
+        if let Some(v) = &self.achievable_sigma_mm {
+            let x = v.expand("spans.achievable_sigma_mm")?;
+            for (i, &s) in x.iter().enumerate() {
+                positive(&indexed("spans.achievable_sigma_mm", v, i), s)?;
+            }
+        }
         if let Some(o) = &self.optimise {
             o.validate()?;
         }
         Ok(())
+    }
+
+    /// The achievable σ values of the design chart [m], ascending and distinct (empty without
+    /// `achievable_sigma_mm`). Call after [`SpansSettings::validate`].
+    pub fn achievable_sigma(&self) -> Vec<f64> {
+        let mut x: Vec<f64> = match &self.achievable_sigma_mm {
+            Some(v) => v.expand("spans.achievable_sigma_mm").unwrap_or_default(),
+            None => Vec::new(),
+        };
+        x.sort_by(f64::total_cmp);
+        x.dedup();
+        x.into_iter().map(|s| s * 1e-3).collect()
     }
 }
 

@@ -2,6 +2,7 @@
 //! (printing kept apart from the data it prints).
 
 pub mod asbuilt;
+pub mod design_chart;
 pub mod montecarlo;
 pub mod simulate;
 pub mod spans;

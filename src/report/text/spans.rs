@@ -30,6 +30,7 @@ pub fn spans_table(r: &SpansReport) -> String {
     if let Some(b) = &r.best {
         best_lines(r, b, &keys, &mut t);
     }
+    t.push_str(&super::design_chart::chart_lines(r));
     footer(r, &mut t);
     t
 }
@@ -61,13 +62,13 @@ fn column_heads(keys: &[String], t: &mut String) {
     }
     let _ = write!(
         head,
-        " {:>8} {:>8} {:>8} {:>8} {:>8}  active limit",
-        "nom.std", "nom.max", "nom.min", "σ*", "T"
+        " {:>6} {:>8} {:>8} {:>8} {:>8} {:>8}  active limit",
+        "sag", "nom.std", "nom.max", "nom.min", "σ*", "T"
     );
     let _ = write!(
         units,
-        " {:>8} {:>8} {:>8} {:>8} {:>8}",
-        "[N]", "[N]", "[N]", "[mm]", "[±mm]"
+        " {:>6} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "[mm]", "[N]", "[N]", "[N]", "[mm]", "[±mm]"
     );
     let _ = writeln!(t, "{head}");
     let _ = writeln!(t, "{units}");
@@ -89,7 +90,8 @@ fn layout_line(l: &LayoutReport, keys: &[String]) -> String {
     }
     let _ = write!(
         s,
-        " {:>8.3} {:>8.2} {:>8.2} {:>8} {:>8}  {}",
+        " {:>6.2} {:>8.3} {:>8.2} {:>8.2} {:>8} {:>8}  {}",
+        l.static_sag_mm,
         l.nominal.std,
         l.nominal.max,
         l.nominal.min,

@@ -1,5 +1,6 @@
 //! physics
 mod cantilever_shear_closed_form;
+mod continuous_beam_sag_closed_form;
 mod convergence_paper_case;
 mod free_vibration_energy;
 mod hht_sdof_dissipation_closed_form;

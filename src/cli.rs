@@ -149,6 +149,10 @@ pub struct SpansArgs {
     /// Samples per layout (default: the study's `errors.samples`).
     #[arg(long)]
     pub samples: Option<usize>,
+    /// Also write every evaluated layout (grid points, cases, design-chart roots) as a complete
+    /// study file into this folder, named after its parameters (e.g. span-8m-130kmh.toml).
+    #[arg(long, value_name = "DIR")]
+    pub write_layouts: Option<PathBuf>,
     /// Output, threads, report.
     #[command(flatten)]
     pub run: RunArgs,

@@ -1,7 +1,7 @@
 //! `ocrtol spans`: what-if span layouts and speeds (σ* per layout) and the argmin-refined
 //! optimum. Results in a folder: spans.json, layouts.csv, candidates.csv, study.resolved.toml.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::run::{RunSpec, prepare, take_folder};
@@ -15,6 +15,7 @@ use crate::results::spans::{
     SpeedSpansReport, candidates_csv, layouts_csv, spans_units,
 };
 use crate::study::Study;
+use crate::study::spans::SpansSettings;
 
 /// Options of the command line that override the study.
 #[derive(Debug, Clone)]
@@ -29,6 +30,8 @@ pub struct SpansOptions {
     pub report: bool,
     /// Replace the finished result of a different study in the output folder.
     pub force: bool,
+    /// Folder to write every evaluated layout's study file into.
+    pub write_layouts: Option<PathBuf>,
 }
 
 /// Runs the span study; writes study.resolved.toml, layouts.csv, candidates.csv and spans.json
@@ -113,7 +116,36 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     write_atomic(&p, candidates_csv(&r.candidates).as_bytes()).map_err(io_fail(&p))?;
     super::write_json(&rd.work.join(SPANS), &report)?;
     rd.finish(SPANS, &[LAYOUTS, CANDIDATES])?;
+    if let Some(to) = &o.write_layouts {
+        let n = write_layouts(to, &study, &spans, &r)?;
+        if o.progress {
+            eprintln!("wrote {n} layout studies to {}", to.display());
+        }
+    }
     Ok((report, dir))
+}
+
+/// Writes every layout of `r` as a study file into `to` (created if missing); returns the count.
+fn write_layouts(
+    to: &Path,
+    study: &Study,
+    spans: &SpansSettings,
+    r: &layout::SpanStudy,
+) -> Result<usize, AppError> {
+    let files =
+        layout::export::layout_files(study, spans, r).map_err(crate::sim::SimError::from)?;
+    crate::report::files::ensure_writable_dir(to).map_err(io_fail(to))?;
+    for f in &files {
+        let p = to.join(&f.file);
+        let text = format!(
+            "# {}\n# Written by: {}\n{}",
+            f.what,
+            super::command_line(),
+            f.study.to_toml()
+        );
+        write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
+    }
+    Ok(files.len())
 }
 
 /// `ocrtol spans`: runs, prints the answer (table or JSON), writes the report.
@@ -126,6 +158,7 @@ pub fn command(a: &crate::cli::SpansArgs, quiet: bool) -> Result<(), AppError> {
         out: a.run.out.clone(),
         progress: !a.run.json && !quiet,
         report: !a.run.no_report,
+        write_layouts: a.write_layouts.clone(),
     };
     let (r, dir) = spans(&s, &opts)?;
     if a.run.json {

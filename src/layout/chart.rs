@@ -37,10 +37,8 @@ pub enum Reach {
     Root,
     /// σ* ≥ X at every evaluated speed: v_max lies above the highest one.
     EverySpeed,
-    /// σ* < X at every evaluated speed: v_max lies below the lowest one (or no speed).
+    /// σ* < X at every evaluated speed: v_max lies below the lowest one.
     NoSpeed,
-    /// The span's static sag exceeds `limits.max_static_sag_mm`: not admissible at any speed.
-    Sag,
 }
 
 /// One line of the design chart: a span (and its further keys) at one achievable σ.
@@ -62,8 +60,11 @@ pub struct ChartEntry {
     pub bracket_kmh: Option<[f64; 2]>,
     /// σ* at v_max [m] (`Root`), at the highest speed (`EverySpeed`) or the lowest (`NoSpeed`).
     pub sigma_star_m: Option<f64>,
-    /// The limit that binds there (a `[limits]` key; the sag limit for `Sag`).
+    /// The limit that binds there (a `[limits]` key; the sag limit when the sag exceeds it).
     pub active_limit: Option<String>,
+    /// Whether the span's static sag is within `limits.max_static_sag_mm` (always, without the
+    /// limit): a span that sags more is not admissible at any speed, whatever v_max says.
+    pub sag_ok: bool,
     /// Supports per km of line (1000 m / L).
     pub supports_per_km: f64,
     /// Largest static sag between adjacent supports from their chord [m].
@@ -251,6 +252,7 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
         bracket_kmh: None,
         sigma_star_m: None,
         active_limit: None,
+        sag_ok: sag_ok(first, input.max_sag),
         supports_per_km: first.layout.supports_per_km(),
         static_sag_m: first.outcome.static_sag_m,
         evaluations: 0,
@@ -260,16 +262,6 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
         root: None,
     };
     let (lo, hi) = (line[0].case.speed_kmh, line[line.len() - 1].case.speed_kmh);
-    if !sag_ok(first, input.max_sag) {
-        e.reach = Reach::Sag;
-        e.active_limit = Some(SAG_LIMIT.into());
-        e.note = format!(
-            "static sag {:.2} mm above {SAG_LIMIT} = {:.2} mm: not admissible at any speed",
-            e.static_sag_m * 1e3,
-            input.max_sag.unwrap_or(0.0) * 1e3
-        );
-        return Ok(e);
-    }
     let x_mm = x * 1e3;
     match line.iter().position(|r| !meets(r, x)) {
         Some(0) => {
@@ -301,6 +293,15 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
                 ));
             }
         }
+    }
+    if !e.sag_ok {
+        e.active_limit = Some(SAG_LIMIT.into());
+        e.note = format!(
+            "static sag {:.2} mm above {SAG_LIMIT} = {:.2} mm: not admissible at any speed ({})",
+            e.static_sag_m * 1e3,
+            input.max_sag.unwrap_or(0.0) * 1e3,
+            e.note
+        );
     }
     Ok(e)
 }

@@ -4,6 +4,7 @@
 
 pub mod chart;
 pub mod evaluate;
+pub mod export;
 pub mod optimise;
 pub mod rule;
 

@@ -182,7 +182,7 @@ pub struct ChartEntryReport {
     pub parameters: std::collections::BTreeMap<String, f64>,
     /// The evaluated speeds of the line [km/h].
     pub speeds_kmh: Vec<f64>,
-    /// What the speeds say: `root`, `every-speed`, `no-speed` or `sag`.
+    /// What the speeds say: `root`, `every-speed` or `no-speed`.
     pub reach: Reach,
     /// The highest speed with σ* ≥ X [km/h] (null unless `reach` = `root`).
     pub v_max_kmh: Option<f64>,
@@ -190,8 +190,11 @@ pub struct ChartEntryReport {
     pub bracket_kmh: Option<[f64; 2]>,
     /// σ* at v_max (root), at the highest speed (every-speed) or the lowest (no-speed) [mm].
     pub sigma_star_mm: Option<f64>,
-    /// The limit that binds there.
+    /// The limit that binds there (`limits.max_static_sag_mm` when the sag exceeds it).
     pub active_limit: Option<String>,
+    /// Whether the static sag is within `limits.max_static_sag_mm` (false: the span is not
+    /// admissible at any speed).
+    pub sag_ok: bool,
     /// Supports per km of line.
     pub supports_per_km: f64,
     /// Largest static sag between adjacent supports [mm].
@@ -219,6 +222,7 @@ impl From<&ChartEntry> for ChartEntryReport {
             bracket_kmh: e.bracket_kmh,
             sigma_star_mm: mm(e.sigma_star_m),
             active_limit: e.active_limit.clone(),
+            sag_ok: e.sag_ok,
             supports_per_km: e.supports_per_km,
             static_sag_mm: e.static_sag_m * 1e3,
             evaluations: e.evaluations,

@@ -49,7 +49,6 @@ pub fn v_max_cell(e: &ChartEntryReport) -> String {
         Reach::Root => e.v_max_kmh.map_or("–".into(), |v| format!("{v:.1}")),
         Reach::EverySpeed => format!("> {}", short(end(<[f64]>::last))),
         Reach::NoSpeed => format!("< {}", short(end(<[f64]>::first))),
-        Reach::Sag => "sag limit".into(),
     }
 }
 
@@ -66,7 +65,11 @@ fn entry_line(e: &ChartEntryReport) -> String {
         e.sigma_star_mm.map_or("–".into(), |s| format!("{s:.3}")),
         e.supports_per_km,
         e.static_sag_mm,
-        e.active_limit.as_deref().unwrap_or("–")
+        match (&e.active_limit, e.sag_ok) {
+            (Some(a), false) => format!("{a}: not admissible at any speed"),
+            (Some(a), true) => a.clone(),
+            (None, _) => "–".into(),
+        }
     )
 }
 

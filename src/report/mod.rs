@@ -2,6 +2,7 @@
 //! of a results folder (read back typed). Files are written to a temporary name and renamed
 //! when complete.
 
+pub(crate) mod design_chart;
 pub mod figures;
 pub mod files;
 pub mod html;

@@ -1,6 +1,7 @@
 //! The report page of a results folder: its sections and figures, from the typed results
 //! alone (no physics, no files). One module per kind of result.
 
+mod design_chart;
 mod montecarlo;
 mod section;
 mod spans;

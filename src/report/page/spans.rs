@@ -24,6 +24,7 @@ pub(super) fn section(s: &SpansReport) -> String {
         layout_row(i, l, &mut h);
     }
     h.push_str("</table>\n");
+    h.push_str(&super::design_chart::section(s));
     if let Some(b) = &s.best {
         if s.layouts.iter().any(|l| l.sigma_star_mm.is_some()) {
             optimum(b, &mut h);
@@ -127,6 +128,7 @@ fn mode(v: &[f64]) -> Option<f64> {
 /// σ* and nominal std against span length (at the most common speed) and against speed (at
 /// the most common span length), where at least two points vary.
 pub(super) fn figures(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), ReportError> {
+    super::design_chart::figure(s, out)?;
     // (span [m], speed [km/h]), σ* [mm], nominal std [N]
     let rows: Vec<([f64; 2], Option<f64>, f64)> = s
         .layouts

@@ -19,6 +19,7 @@ use crate::report::figures;
 use crate::report::files::write_atomic;
 use crate::report::text::asbuilt::asbuilt_text;
 use crate::results::asbuilt::*;
+use crate::results::csv_format::{count, length_m};
 use crate::sim::filter::filtfilt;
 use crate::sim::{Indicators, Simulator};
 use crate::study::Study;
@@ -328,8 +329,9 @@ fn write_results(
             let m = survey.offsets_m[s];
             let _ = writeln!(
                 csv,
-                "{s},{:.3},{},{},{}",
-                sim.rail.section.support_x[s],
+                "{},{},{},{},{}",
+                count(s),
+                length_m(sim.rail.section.support_x[s]),
                 offset_mm(m),
                 offset_mm(c[s] - m),
                 offset_mm(c[s])

@@ -1,8 +1,8 @@
 //! The section data a report draws beside the statistics, written by `montecarlo` and
 //! `tolerance` into their results folder so that `ocrtol report` computes no physics:
 //! - `nominal_force.csv`: the nominal contact force along the section, raw and filtered;
-//! - `sensitivity.csv`: per support its position, nominal height and the window RMS of its
-//!   column of the affine map;
+//! - `sensitivity.csv`: per support with an offset (not the end supports) its position, nominal
+//!   height and the window RMS of its column of the affine map;
 //!
 //! and, by `montecarlo` only, for one example section (sample 0) per σ of the run:
 //! - `profiles.csv`: the static equilibrium of the rail, nominal and per example;
@@ -13,6 +13,7 @@ use std::path::Path;
 
 use super::{AppError, io_fail};
 use crate::report::files::write_atomic;
+use crate::results::csv_format::{count, flag, force_n, length_m, length_mm};
 use crate::sim::Simulator;
 use crate::sim::filter::filtfilt;
 use crate::stats::sampling::sample_draws;
@@ -27,7 +28,7 @@ pub(crate) const EXAMPLES: &str = "example_offsets.csv";
 
 /// Column name of the example section at σ [mm].
 pub(crate) fn sigma_column(prefix: &str, sigma_mm: f64, unit: &str) -> String {
-    format!("{prefix}_sigma_{sigma_mm}mm_{unit}")
+    format!("{prefix}_sigma_{}mm_{unit}", length_mm(sigma_mm))
 }
 
 /// Writes `nominal_force.csv` and `sensitivity.csv`.
@@ -41,30 +42,33 @@ pub(crate) fn write_section_files(
     let filtered = filtfilt(&sim.filter, &trace.force);
     let (w0, w1) = sim.window;
     let mut csv = String::from("x_m,force_n,filtered_force_n,in_window\n");
-    for (n, (f, ff)) in trace.force.iter().zip(&filtered).enumerate() {
+    for (n, (&f, &ff)) in trace.force.iter().zip(&filtered).enumerate() {
         let x = sim.position(n);
         let _ = writeln!(
             csv,
-            "{x:.6},{f:.6},{ff:.6},{}",
-            u8::from(x >= w0 && x <= w1)
+            "{},{},{},{}",
+            length_m(x),
+            force_n(f),
+            force_n(ff),
+            flag(x >= w0 && x <= w1)
         );
     }
     let p = dir.join(NOMINAL_FORCE);
     write_atomic(&p, csv.as_bytes()).map_err(io_fail(&p))?;
 
+    // one row per support with an offset: the end supports are held at their nominal height,
+    // so the affine map has no column for them
     let sec = &sim.rail.section;
     let rms = sur.window_rms_sensitivity();
-    let mut sens = vec![String::new(); sim.supports()]; // end supports: no offsets
-    for (k, &j) in sur.free_indices().iter().enumerate() {
-        sens[j] = format!("{:.6}", rms[k] * 1e-3);
-    }
     let mut csv = String::from("support,x_m,nominal_height_mm,sensitivity_rms_n_per_mm\n");
-    for (j, s) in sens.iter().enumerate() {
+    for (&j, r) in sur.free_indices().iter().zip(&rms) {
         let _ = writeln!(
             csv,
-            "{j},{:.6},{:.6},{s}",
-            sec.support_x[j],
-            sec.support_height[j] * 1e3
+            "{},{},{},{}",
+            count(j),
+            length_m(sec.support_x[j]),
+            length_mm(sec.support_height[j] * 1e3),
+            force_n(r * 1e-3)
         );
     }
     let p = dir.join(SENSITIVITY);
@@ -98,10 +102,10 @@ pub(crate) fn write_examples(
         let _ = write!(csv, ",{}", sigma_column("rail", s, "mm"));
     }
     csv.push('\n');
-    for (i, x) in sim.rail.mesh.node_x.iter().enumerate() {
-        let _ = write!(csv, "{x:.6},{:.6}", nominal[i]);
+    for (i, &x) in sim.rail.mesh.node_x.iter().enumerate() {
+        let _ = write!(csv, "{},{}", length_m(x), length_mm(nominal[i]));
         for r in &rails {
-            let _ = write!(csv, ",{:.6}", r[i]);
+            let _ = write!(csv, ",{}", length_mm(r[i]));
         }
         csv.push('\n');
     }
@@ -117,12 +121,13 @@ pub(crate) fn write_examples(
     for j in 0..sim.supports() {
         let _ = write!(
             csv,
-            "{j},{:.6},{:.6}",
-            sec.support_x[j],
-            sec.support_height[j] * 1e3
+            "{},{},{}",
+            count(j),
+            length_m(sec.support_x[j]),
+            length_mm(sec.support_height[j] * 1e3)
         );
         for e in &examples {
-            let _ = write!(csv, ",{:.6}", e[j] * 1e3);
+            let _ = write!(csv, ",{}", length_mm(e[j] * 1e3));
         }
         csv.push('\n');
     }

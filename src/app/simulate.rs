@@ -14,6 +14,7 @@ use super::{
 use crate::report::figures;
 use crate::report::files::write_atomic;
 use crate::report::text::simulate::indicator_table;
+use crate::results::csv_format::{force_n, length_m, length_mm, time_s};
 use crate::results::simulate::SimulateReport;
 use crate::sim::Simulator;
 use crate::sim::filter::filtfilt;
@@ -123,17 +124,18 @@ fn write_simulation(
     rail: &[f64],
     report: &SimulateReport,
 ) -> Result<(), AppError> {
-    let mut csv = String::from("t_s,x_m,force_n,filtered_force_n,head_height_m,rail_height_m\n");
+    let mut csv = String::from("t_s,x_m,force_n,filtered_force_n,head_height_mm,rail_height_mm\n");
     for n in 0..force.len() {
-        csv.push_str(&format!(
-            "{:.6},{:.6},{:.9},{:.9},{:.9e},{:.9e}\n",
-            sim.time(n),
-            sim.position(n),
-            force[n],
-            filtered[n],
-            head[n],
-            rail[n]
-        ));
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{}",
+            time_s(sim.time(n)),
+            length_m(sim.position(n)),
+            force_n(force[n]),
+            force_n(filtered[n]),
+            length_mm(head[n] * 1e3),
+            length_mm(rail[n] * 1e3)
+        );
     }
     let p = dir.join("contact_force.csv");
     write_atomic(&p, csv.as_bytes()).map_err(io_fail(&p))?;

@@ -293,8 +293,8 @@ fn same_physics(
 fn nominal_force(f: &Folder) -> Result<Option<Table>, InputError> {
     let nominal_force = f.table(NOMINAL_FORCE)?;
     if let Some(nf) = &nominal_force {
-        let w = nf.numbers(&["in_window"])?;
-        if !w.iter().any(|&v| v > 0.5) || w.last().is_some_and(|&v| v > 0.5) {
+        let w = nf.flags(&["in_window"])?;
+        if !w.iter().any(|&v| v) || w.last().is_some_and(|&v| v) {
             return Err(InputError::new(
                 &f.path(NOMINAL_FORCE),
                 "does not run past the window's end (file cut short?)",

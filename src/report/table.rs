@@ -91,4 +91,26 @@ impl Table {
             })
             .collect()
     }
+
+    /// Column `names` as flags (`true` / `false`).
+    pub(crate) fn flags(&self, names: &[&str]) -> Result<Vec<bool>, InputError> {
+        let c = self.col(names)?;
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                r[c].parse::<bool>().map_err(|_| {
+                    InputError::new(
+                        &self.path,
+                        format!(
+                            "line {}, column {}: {:?} is not true or false",
+                            i + 2,
+                            names[0],
+                            r[c]
+                        ),
+                    )
+                })
+            })
+            .collect()
+    }
 }

@@ -4,6 +4,7 @@
 //! too. No files are touched: these are values and their text.
 
 pub mod asbuilt;
+pub(crate) mod csv_format;
 pub mod finite;
 pub mod montecarlo;
 pub mod resolved;
@@ -76,13 +77,8 @@ pub struct Phase {
     pub seconds: f64,
 }
 
-/// An offset [m] in mm as written to result files: 12 decimals (1e-15 m), trailing zeros cut.
+/// An offset [m] in mm as written to result files: 12 decimals (1e-15 m), trailing zeros cut
+/// (`csv_format::length_mm`).
 pub fn offset_mm(v: f64) -> String {
-    let s = format!("{:.12}", v * 1e3);
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" || s.is_empty() {
-        "0".into()
-    } else {
-        s.into()
-    }
+    csv_format::length_mm(v * 1e3)
 }

@@ -6,6 +6,7 @@ use std::io::Write;
 
 use serde::{Deserialize, Serialize};
 
+use super::csv_format::{count, flag, force_n, length_m, length_mm, probability};
 use super::{INDICATOR_UNITS, ResultHeader, Units, offset_mm, units};
 use crate::sim::Indicators;
 use crate::study::ErrorSettings;
@@ -54,15 +55,12 @@ pub const SAMPLES_HEADER: &str = "sigma_mm,sample,max_n,min_n,mean_n,std_n,filte
 filtered_min_n,filtered_mean_n,filtered_std_n,stat_max_n,stat_min_n,contact_loss,loss_any,\
 loss_time_fraction,first_loss_x_m,method";
 
-/// Appends the rows of one case to samples.csv.
+/// Appends the rows of one case to samples.csv (number formats of `csv_format`).
 pub fn write_sample_rows(w: &mut impl Write, c: &CaseResult) -> std::io::Result<()> {
+    let sigma = length_mm(c.sigma_mm);
     for (i, r) in c.samples.iter().enumerate() {
         let d = &r.indicators;
-        writeln!(
-            w,
-            "{},{},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{:.9},{},{},{:.9},{},{}",
-            c.sigma_mm,
-            i,
+        let forces = [
             d.max,
             d.min,
             d.mean,
@@ -73,11 +71,17 @@ pub fn write_sample_rows(w: &mut impl Write, c: &CaseResult) -> std::io::Result<
             d.filtered_std,
             d.stat_max,
             d.stat_min,
-            d.contact_loss,
-            d.loss_any,
-            d.loss_time_fraction,
-            d.first_loss_x_m
-                .map_or(String::new(), |x| format!("{x:.6}")),
+        ]
+        .map(force_n)
+        .join(",");
+        writeln!(
+            w,
+            "{sigma},{},{forces},{},{},{},{},{}",
+            count(i),
+            flag(d.contact_loss),
+            flag(d.loss_any),
+            probability(d.loss_time_fraction),
+            d.first_loss_x_m.map_or(String::new(), length_m),
             r.method.as_str()
         )?;
     }
@@ -164,7 +168,7 @@ pub fn write_inputs_csv(
     for &sigma in sigmas {
         for i in 0..n {
             let d = sample_offsets(errors, sur.free_supports(), i, sigma);
-            let mut s = format!("{sigma},{i}");
+            let mut s = format!("{},{}", length_mm(sigma), count(i));
             for v in sur.full_offsets(&d) {
                 let _ = write!(s, ",{}", offset_mm(v));
             }

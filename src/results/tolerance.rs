@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
+use super::csv_format::{count, flag, force_n, length_mm, probability};
 use super::{INDICATOR_UNITS, Phase, ResultHeader, Units, units};
 use crate::stats::summary::upper_bound_one_sided;
 use crate::tolerance::curves::{Curves, Fits};
@@ -61,10 +62,10 @@ pub fn tolerance_units() -> Units {
         ("direct_cap_mm", "mm"),
         ("nominal_std_judged", "N"),
         ("fitted_sigma_mm", "mm"),
-        ("sigma_ref", "m"),
+        ("sigma_ref_mm", "mm"),
         (
             "coefficients",
-            "as the fit's model: probit fits in probit units of u = ln(σ/sigma_ref); std quantile fits N, N/m, N/m²",
+            "as the fit's model: probit fits in probit units of u = ln(σ/sigma_ref_mm); std quantile fits N, N/m, N/m²",
         ),
         ("rms_residual", "probit units (criteria) or N (std quantiles)"),
         ("points", "-"),
@@ -76,30 +77,28 @@ pub fn tolerance_units() -> Units {
     u
 }
 
-/// A σ [m] in mm at full precision (the shortest decimal that reads back to the same value).
-fn mm(v: f64) -> String {
-    if v.is_finite() {
-        format!("{}", v * 1e3)
-    } else {
-        "inf".into()
-    }
-}
-
-/// thresholds.csv: one row per sample, each criterion's threshold [mm].
+/// thresholds.csv: one row per sample, each criterion's threshold σ [mm] (`inf` where the
+/// sample meets that limit at every σ of the resolved range).
 pub fn thresholds_csv(thr: &Thresholds, criteria: &Criteria) -> String {
     let mut s = String::from("sample");
     for (c, _) in &criteria.list {
-        let _ = write!(s, ",{}_mm", c.name());
+        let _ = write!(s, ",{}", threshold_column(c.name()));
     }
-    s.push_str(",affine_until_mm,method\n");
+    s.push_str(",sigma_affine_valid_until_mm,method\n");
+    let mm = |v: f64| length_mm(v * 1e3);
     for (i, t) in thr.samples.iter().enumerate() {
-        let _ = write!(s, "{i}");
+        s.push_str(&count(i));
         for &v in &t.sigma {
             let _ = write!(s, ",{}", mm(v));
         }
         let _ = writeln!(s, ",{},{}", mm(t.affine_until), t.method.as_str());
     }
     s
+}
+
+/// The thresholds.csv column of criterion `name` (`loss`, `std`, `max`, `min`).
+pub fn threshold_column(name: &str) -> String {
+    format!("sigma_first_fail_{name}_mm")
 }
 
 /// curves.csv: one row per σ of the grid, each criterion's counts and fit, the std quantiles.
@@ -115,34 +114,33 @@ pub fn curves_csv(c: &Curves, criteria: &Criteria, n: u64, f: &Fits) -> String {
     s.push_str(",std_p50_n,std_p95_n,std_unknown_fraction,std_p50_fit_n,std_p95_fit_n,exact\n");
     for j in 0..c.sigma.len() {
         let sigma = c.sigma[j];
-        let _ = write!(s, "{:.6}", sigma * 1e3);
+        s.push_str(&length_mm(sigma * 1e3));
         for ((&(_, p), k), cf) in criteria.list.iter().zip(&c.failing).zip(&f.criteria) {
             let k = k[j];
             let fit = cf
                 .fit
                 .as_ref()
-                .map_or(String::new(), |f| format!("{:.6e}", f.p(sigma)));
+                .map_or(String::new(), |f| probability(f.p(sigma)));
             let _ = write!(
                 s,
-                ",{k},{:.6e},{:.6e},{p},{fit},{}",
-                k as f64 / n as f64,
-                upper_bound_one_sided(k, n, criteria.confidence),
-                (k == 0 || !c.exact[j]) && cf.fit.is_some()
+                ",{k},{},{},{},{fit},{}",
+                probability(k as f64 / n as f64),
+                probability(upper_bound_one_sided(k, n, criteria.confidence)),
+                probability(p),
+                flag((k == 0 || !c.exact[j]) && cf.fit.is_some())
             );
         }
-        let qf = |q: &Option<QuantileFit>| {
-            q.as_ref()
-                .map_or(String::new(), |q| format!("{:.6}", q.at(sigma)))
-        };
+        let qf =
+            |q: &Option<QuantileFit>| q.as_ref().map_or(String::new(), |q| force_n(q.at(sigma)));
         let _ = writeln!(
             s,
-            ",{:.6},{:.6},{:.6},{},{},{}",
-            c.std_p50[j],
-            c.std_p95[j],
-            c.std_unknown[j],
+            ",{},{},{},{},{},{}",
+            force_n(c.std_p50[j]),
+            force_n(c.std_p95[j]),
+            probability(c.std_unknown[j]),
             qf(&f.std_p50),
             qf(&f.std_p95),
-            c.exact[j]
+            flag(c.exact[j])
         );
     }
     s

@@ -100,7 +100,8 @@ fn constrained_lsq(
 pub struct ProbitFit {
     /// The fit.
     pub fit: Fit,
-    /// σ_ref of u = ln(σ/σ_ref) [m].
+    /// σ_ref of u = ln(σ/σ_ref) [m] (written in mm, as `sigma_ref_mm`).
+    #[serde(rename = "sigma_ref_mm", with = "crate::units::mm")]
     pub sigma_ref: f64,
 }
 

@@ -14,11 +14,11 @@ pub(super) fn nominal_force(nf: &Table, study: &str) -> Result<(Figure, (f64, f6
     let x = nf.numbers(&["x_m"])?;
     let raw = nf.numbers(&["force_n"])?;
     let filt = nf.numbers(&["filtered_force_n"])?;
-    let inw = nf.numbers(&["in_window"])?;
+    let inw = nf.flags(&["in_window"])?;
     let win: Vec<f64> = x
         .iter()
         .zip(&inw)
-        .filter(|(_, w)| **w > 0.5)
+        .filter(|(_, w)| **w)
         .map(|(x, _)| *x)
         .collect();
     let window = (

@@ -10,7 +10,7 @@ use crate::report::figures;
 use crate::report::html::{Figure, esc, num_cell, num_span, sci_span};
 use crate::report::table::Table;
 use crate::report::text::count;
-use crate::results::tolerance::ToleranceFile;
+use crate::results::tolerance::{ToleranceFile, threshold_column};
 use crate::tolerance::design::{Confirmation, CriterionReport};
 use crate::tolerance::{Design, Method};
 
@@ -195,7 +195,7 @@ fn threshold_cdf(d: &Design, t: &Table, sigma: &[f64]) -> Result<Figure, ReportE
     let x_max = sigma.iter().copied().fold(0.0, f64::max);
     let mut per = Vec::new();
     for c in &d.criteria {
-        per.push((c.name.clone(), t.numbers(&[&format!("{}_mm", c.name)])?));
+        per.push((c.name.clone(), t.numbers(&[&threshold_column(&c.name)])?));
     }
     let svg = figures::threshold_cdf(
         &per,

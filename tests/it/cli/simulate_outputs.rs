@@ -78,7 +78,7 @@ fn out_folder_holds_series_and_figures() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t_s,x_m,force_n,filtered_force_n,head_height_m,rail_height_m"
+        "t_s,x_m,force_n,filtered_force_n,head_height_mm,rail_height_mm"
     );
     let first: Vec<f64> = lines
         .next()
@@ -88,8 +88,8 @@ fn out_folder_holds_series_and_figures() {
         .collect();
     assert_eq!(first.len(), 6);
     assert_eq!(first[1], 9.0, "starts at the support after the end spans");
-    // head above rail by the penalty gap F/k_p at the start
-    assert!((first[4] - first[5] - first[2] / 50e3).abs() < 1e-9);
+    // head above rail by the penalty gap F/k_p at the start (heights in mm)
+    assert!((first[4] - first[5] - first[2] / 50e3 * 1e3).abs() < 1e-6);
     // from x = 9 m to the last support at 362 m at 130 km/h: 353 m / (36.11 m/s) / 0.5 ms
     // = 19 551 steps, so records 0..=19 551
     assert_eq!(csv.lines().count(), 19_553, "header + 19 552 records");

@@ -158,7 +158,13 @@ fn tolerance_json_and_files() {
     assert_eq!(v["offset_std_at_sigma_star_mm"], v["sigma_star_mm"]);
     let thr = std::fs::read_to_string(out.join("thresholds.csv")).unwrap();
     assert_eq!(thr.lines().count(), 401);
-    assert!(thr.starts_with("sample,loss_mm,std_mm,affine_until_mm,method"));
+    assert!(
+        thr.starts_with(
+            "sample,sigma_first_fail_loss_mm,sigma_first_fail_std_mm,sigma_affine_valid_until_mm,\
+             method\n"
+        ),
+        "{thr:.200}"
+    );
     assert!(out.join("curves.csv").exists() && out.join("tolerance.json").exists());
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -11,9 +11,11 @@ use super::{
     AppError, INDICATOR_UNITS, OffsetsFile, io_fail, model_hash, offset_mm, print_json,
     read_offsets_file, units, write_json, write_resolved_study,
 };
+use crate::plan::SectionLimits;
 use crate::report::figures;
 use crate::report::files::write_atomic;
 use crate::report::text::simulate::indicator_table;
+use crate::results::asbuilt::judged;
 use crate::results::csv_format::{force_n, length_m, length_mm, time_s};
 use crate::results::simulate::SimulateReport;
 use crate::sim::Simulator;
@@ -74,6 +76,11 @@ pub fn simulate(
         ("modes", "-"),
         ("window_m", "m"),
     ]));
+    let limits = SectionLimits::from_study(&study.limits);
+    let verdict = limits.any().then(|| judged(&limits.check(&ind)));
+    if verdict.is_some() {
+        u.extend(units(&[("value", "N"), ("limit", "N"), ("margin", "N")]));
+    }
     let report = SimulateReport {
         header: super::run::header(study, &hash, Some(&model_hash(study, &sim)), u),
         indicators: ind,
@@ -83,6 +90,8 @@ pub fn simulate(
         run_s,
         modes: sim.modes(),
         window_m: sim.window,
+        pass: verdict.as_ref().map(|v| v.values().all(|j| j.pass)),
+        verdict,
     };
     crate::results::finite::check("the indicators", &report)?;
     if let Some(rd) = &rd {

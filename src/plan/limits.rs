@@ -43,6 +43,12 @@ impl SectionLimits {
         }
     }
 
+    /// Whether the study sets a section limit (std, max or min force). Without one, `simulate`
+    /// judges nothing: contact loss alone is judged by `asbuilt` only.
+    pub fn any(&self) -> bool {
+        self.std.is_some() || self.max_force_n.is_some() || self.min_force_n.is_some()
+    }
+
     /// Each limit judged on `ind`: contact loss first, then std, max, min as the study has them.
     pub fn check(&self, ind: &Indicators) -> Vec<LimitCheck> {
         let f = if self.filtered { "filtered " } else { "" };

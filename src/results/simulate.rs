@@ -1,8 +1,11 @@
 //! indicators.json: the window indicators of one simulated section.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use super::ResultHeader;
+use super::asbuilt::Judged;
 use crate::sim::Indicators;
 
 /// Result of `ocrtol simulate` (indicators.json, and the `--json` output).
@@ -26,4 +29,11 @@ pub struct SimulateReport {
     pub modes: Option<usize>,
     /// Window [m].
     pub window_m: (f64, f64),
+    /// Every limit of the study's `[limits]` judged on this section, as `asbuilt` judges them
+    /// (absent when the study sets no std, max or min force limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<BTreeMap<String, Judged>>,
+    /// Whether the section meets every limit of `verdict` (absent with it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pass: Option<bool>,
 }

@@ -19,38 +19,7 @@ pub fn asbuilt_text(r: &AsbuiltReport) -> String {
         "as-built verdict of {} ({}), {how}",
         r.survey, r.header.study
     );
-    let _ = writeln!(
-        s,
-        "{:<60} {:>11} {:>11} {:>11}  result",
-        "limit", "value [N]", "limit [N]", "margin [N]"
-    );
-    let order = ["loss", "std", "max", "min"];
-    let row = |s: &mut String, j: &Judged| {
-        let _ = writeln!(
-            s,
-            "{:<60} {:>11.3} {:>11.3} {:>11.3}  {}",
-            j.describe,
-            j.value,
-            j.limit,
-            j.margin,
-            if j.pass { "pass" } else { "FAIL" }
-        );
-    };
-    for k in order {
-        if let Some(j) = r.verdict.get(k) {
-            row(&mut s, j);
-        }
-    }
-    let failed: Vec<&str> = order
-        .iter()
-        .copied()
-        .filter(|k| r.verdict.get(*k).is_some_and(|j| !j.pass))
-        .collect();
-    if r.pass {
-        let _ = writeln!(s, "verdict: PASS (every limit met)");
-    } else {
-        let _ = writeln!(s, "verdict: FAIL ({})", failed.join(", "));
-    }
+    verdict_table(&mut s, &r.verdict);
     if !r.contributions.is_empty() {
         let _ = writeln!(
             s,
@@ -71,6 +40,38 @@ pub fn asbuilt_text(r: &AsbuiltReport) -> String {
         plan_text(&mut s, p, &r.verdict);
     }
     s
+}
+
+/// Each limit judged (value, limit, margin, pass/fail), contact loss first, and the verdict:
+/// PASS when every limit passes, else FAIL naming the limits that fail.
+pub(crate) fn verdict_table(s: &mut String, verdict: &BTreeMap<String, Judged>) {
+    let _ = writeln!(
+        s,
+        "{:<60} {:>11} {:>11} {:>11}  result",
+        "limit", "value [N]", "limit [N]", "margin [N]"
+    );
+    let order = ["loss", "std", "max", "min"];
+    for j in order.iter().filter_map(|k| verdict.get(*k)) {
+        let _ = writeln!(
+            s,
+            "{:<60} {:>11.3} {:>11.3} {:>11.3}  {}",
+            j.describe,
+            j.value,
+            j.limit,
+            j.margin,
+            if j.pass { "pass" } else { "FAIL" }
+        );
+    }
+    let failed: Vec<&str> = order
+        .iter()
+        .copied()
+        .filter(|k| verdict.get(*k).is_some_and(|j| !j.pass))
+        .collect();
+    if failed.is_empty() {
+        let _ = writeln!(s, "verdict: PASS (every limit met)");
+    } else {
+        let _ = writeln!(s, "verdict: FAIL ({})", failed.join(", "));
+    }
 }
 
 fn plan_text(s: &mut String, p: &PlanReport, limits: &BTreeMap<String, Judged>) {
@@ -128,13 +129,13 @@ fn plan_text(s: &mut String, p: &PlanReport, limits: &BTreeMap<String, Judged>) 
     );
     let _ = writeln!(
         s,
-        "{:>8} {:>9} {:>14} {:>12} {:>15}",
-        "support", "x [m]", "measured [mm]", "adjust [mm]", "corrected [mm]"
+        "{:>8} {:>9} {:>14} {:>34} {:>15}",
+        "support", "x [m]", "measured [mm]", "adjust [mm], + raises the support", "corrected [mm]"
     );
     for a in &p.adjustments {
         let _ = writeln!(
             s,
-            "{:>8} {:>9.2} {:>14.2} {:>+12.2} {:>15.2}",
+            "{:>8} {:>9.2} {:>14.2} {:>+34.2} {:>15.2}",
             a.support, a.x_m, a.measured_mm, a.adjust_mm, a.corrected_mm
         );
     }

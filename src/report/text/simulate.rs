@@ -1,5 +1,6 @@
 //! The indicators of `ocrtol simulate` as the terminal shows them.
 
+use super::asbuilt::verdict_table;
 use crate::results::simulate::SimulateReport;
 
 /// Human-readable table of indicators.
@@ -38,6 +39,13 @@ pub fn indicator_table(r: &SimulateReport) -> String {
         "{:<28}{:>12.4}\n",
         "time without contact [-]", i.loss_time_fraction
     ));
+    match &r.verdict {
+        Some(v) => {
+            s.push_str("the study's [limits] judged on this section:\n");
+            verdict_table(&mut s, v);
+        }
+        None => s.push_str("no verdict: the study sets no std, max or min force limit\n"),
+    }
     s.push_str(&format!(
         "computed in {:.3} s (model {:.3} s{}, time loop {:.3} s)\n",
         r.elapsed_s,

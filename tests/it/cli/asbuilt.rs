@@ -255,3 +255,32 @@ fn bad_input_exits_2_naming_the_line_or_option() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue 21, part 5: the plan's table says which way an adjustment goes, and its rows agree
+/// (corrected = measured + adjust, so + raises the support).
+#[test]
+fn plan_table_header_gives_the_sign_of_the_adjustment() {
+    let survey = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/as-built-survey.csv");
+    let (code, text, err) = crate::common::run(&[
+        "asbuilt",
+        crate::common::PAPER_STUDY,
+        "--offsets-mm",
+        survey,
+        "--plan",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let head = text
+        .lines()
+        .position(|l| l.contains("adjust [mm], + raises the support"))
+        .unwrap_or_else(|| panic!("no sign in the plan's header: {text}"));
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(head + 1)
+        .take_while(|l| !l.starts_with("corrected section"))
+        .map(|l| l.split_whitespace().map(|f| f.parse().unwrap()).collect())
+        .collect();
+    assert!(!rows.is_empty(), "{text}");
+    for r in &rows {
+        assert!((r[2] + r[3] - r[4]).abs() < 0.011, "{r:?}");
+    }
+}

@@ -9,6 +9,7 @@ mod rare_events;
 mod simulate_offsets;
 mod simulate_outputs;
 mod simulate_progress;
+mod simulate_verdict;
 mod spans;
 mod survey_in_metres;
 mod survey_text;

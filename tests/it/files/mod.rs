@@ -1,4 +1,5 @@
 //! files
+mod csv_formats;
 mod folder_guarantees;
 mod report_from_results;
 mod result_files;

@@ -7,11 +7,18 @@
 /// The length [m] whose mm (`m × 1e3`, as written) are exactly `mm`, where one lies within an
 /// ulp of `mm / 1e3`; else the nearest to it.
 fn metres(mm: f64) -> f64 {
-    let m = mm / 1e3;
-    [m, m.next_up(), m.next_down()]
+    unscaled(mm, 1e3)
+}
+
+/// The number `v` whose `v × factor` (as written) is exactly `written`, where one lies within an
+/// ulp of `written / factor`; else the nearest to it. Reads back a value written scaled at the
+/// edge (m as mm, N/m as N/mm).
+pub(crate) fn unscaled(written: f64, factor: f64) -> f64 {
+    let v = written / factor;
+    [v, v.next_up(), v.next_down()]
         .into_iter()
-        .find(|c| c * 1e3 == mm)
-        .unwrap_or(m)
+        .find(|c| c * factor == written)
+        .unwrap_or(v)
 }
 
 /// A length [m] written and read as mm.
@@ -80,6 +87,16 @@ mod tests {
             assert!((back - m).abs() <= f64::EPSILON * m, "{m} m read as {back}");
         }
         assert_eq!(super::metres(0.0), 0.0);
+        // the same for the coefficients of a quadratic in σ written per mm (× 1e-3, × 1e-6)
+        for _ in 0..100_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let c = (s >> 11) as f64 / (1u64 << 53) as f64 * 1e6;
+            for f in [1e-3, 1e-6] {
+                assert_eq!(super::unscaled(c * f, f) * f, c * f, "{c} × {f}");
+            }
+        }
         assert_eq!(super::metres(3.0), 0.003);
     }
 

@@ -65,7 +65,7 @@ pub fn tolerance_units() -> Units {
         ("sigma_ref_mm", "mm"),
         (
             "coefficients",
-            "as the fit's model: probit fits in probit units of u = ln(σ/sigma_ref_mm); std quantile fits N, N/m, N/m²",
+            "as the fit's model: probit fits in probit units of u = ln(σ/sigma_ref_mm); std quantile fits N, N/mm, N/mm² (σ in mm)",
         ),
         ("rms_residual", "probit units (criteria) or N (std quantiles)"),
         ("points", "-"),

@@ -205,8 +205,38 @@ pub fn fit_probit(
 /// A quadratic fit of a window-std quantile through the nominal std.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QuantileFit {
-    /// The fit; coefficients (s₀ [N], c₁ [N/m], c₂ [N/m²]).
+    /// The fit; coefficients (s₀ [N], c₁ [N/m], c₂ [N/m²]), written per mm (N, N/mm, N/mm²)
+    /// like every σ of the result files.
+    #[serde(with = "per_mm")]
     pub fit: Fit,
+}
+
+/// A quadratic in σ [m] written and read as one in σ [mm]: coefficient k × 1e-3ᵏ.
+mod per_mm {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::Fit;
+    use crate::units::unscaled;
+
+    const FACTORS: [f64; 3] = [1.0, 1e-3, 1e-6];
+
+    /// Writes `f` with its coefficients per mm.
+    pub fn serialize<S: Serializer>(f: &Fit, s: S) -> Result<S::Ok, S::Error> {
+        let mut f = f.clone();
+        for (c, k) in f.coefficients.iter_mut().zip(FACTORS) {
+            *c *= k;
+        }
+        f.serialize(s)
+    }
+
+    /// Reads coefficients per mm as per m.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Fit, D::Error> {
+        let mut f = Fit::deserialize(d)?;
+        for (c, k) in f.coefficients.iter_mut().zip(FACTORS) {
+            *c = unscaled(*c, k);
+        }
+        Ok(f)
+    }
 }
 
 impl QuantileFit {
@@ -252,7 +282,7 @@ pub fn fit_quantile(sigma: &[f64], q: &[f64], nominal: f64) -> Result<QuantileFi
         .sqrt();
     Ok(QuantileFit {
         fit: Fit {
-            model: "s(σ) = s0 + c1·σ + c2·σ², s0 = nominal std, non-decreasing".into(),
+            model: "s(σ) = s0 + c1·σ + c2·σ², σ in mm, s0 = nominal std, non-decreasing".into(),
             coefficients: c,
             rms_residual: rms,
             points: pts.len(),

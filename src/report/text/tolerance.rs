@@ -137,10 +137,10 @@ fn fit_lines(r: &Design, t: &mut String) {
         if let Some(q) = &f.std_p95 {
             let _ = writeln!(
                 t,
-                "fit of the window-std p95: {:.3} N + {:.1} N/m·σ + {:.0} N/m²·σ² (rms {:.3} N)",
+                "fit of the window-std p95: {:.3} N + {:.4} N/mm·σ + {:.6} N/mm²·σ² (rms {:.3} N)",
                 q.fit.coefficients[0],
-                q.fit.coefficients[1],
-                q.fit.coefficients[2],
+                q.fit.coefficients[1] * 1e-3,
+                q.fit.coefficients[2] * 1e-6,
                 q.fit.rms_residual
             );
         }

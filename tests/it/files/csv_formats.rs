@@ -191,5 +191,29 @@ fn every_csv_column_has_its_unit_and_format() {
             );
         }
     }
+    // the std quantile fit in σ [mm]: its coefficients give curves.csv's fitted column
+    let c: Vec<f64> = v["fits"]["std_p95"]["fit"]["coefficients"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let curves = std::fs::read_to_string(tol.join("curves.csv")).unwrap();
+    let head: Vec<&str> = curves.lines().next().unwrap().split(',').collect();
+    let (s, f) = (0, head.iter().position(|h| *h == "std_p95_fit_n").unwrap());
+    let last: Vec<f64> = curves
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    let sigma = last[s];
+    let want = c[0] + c[1] * sigma + c[2] * sigma * sigma;
+    assert!(
+        (last[f] - want).abs() < 1e-6,
+        "{} vs {want} at σ {sigma} mm",
+        last[f]
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -160,6 +160,11 @@ impl Run {
     }
 }
 
+/// The layout version of the result files: 2 since issue 21 (`sigma_ref_mm` and the std fits
+/// per mm in tolerance.json, the verdict in indicators.json, the CSV columns and formats of
+/// `results::csv_format`); 1 before.
+pub(crate) const FORMAT_VERSION: u32 = 2;
+
 /// A result header of `study`.
 pub(crate) fn header(
     study: &Study,
@@ -168,7 +173,7 @@ pub(crate) fn header(
     units: Units,
 ) -> ResultHeader {
     ResultHeader {
-        format_version: 1,
+        format_version: FORMAT_VERSION,
         model_hash: model_hash.map(str::to_string),
         study_hash: study_hash.into(),
         study: study.name.clone(),

@@ -113,7 +113,7 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     let p = rd.work.join(LAYOUTS);
     write_atomic(&p, layouts_csv(&r).as_bytes()).map_err(io_fail(&p))?;
     let p = rd.work.join(CANDIDATES);
-    write_atomic(&p, candidates_csv(&r.candidates).as_bytes()).map_err(io_fail(&p))?;
+    write_atomic(&p, candidates_csv(&r).as_bytes()).map_err(io_fail(&p))?;
     super::write_json(&rd.work.join(SPANS), &report)?;
     rd.finish(SPANS, &[LAYOUTS, CANDIDATES])?;
     if let Some(to) = &o.write_layouts {

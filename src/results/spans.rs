@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
+use super::csv_format as fmt;
 use super::{ResultHeader, Units, units};
 use crate::layout::chart::{ChartEntry, Reach, SpeedSpans};
 use crate::layout::{self, Candidate, Row, Source, SpanStudy};
@@ -336,32 +337,34 @@ fn param_keys(rows: &[&Row]) -> Vec<String> {
 fn row_cells(r: &Row, keys: &[String]) -> String {
     let l = &r.layout;
     let o = &r.outcome;
-    let mut s = format!("{},{}", r.case.span_m, r.case.speed_kmh);
+    let mm = |v: Option<f64>| v.map_or(String::new(), fmt::length_mm);
+    let mut s = format!("{},{}", fmt::length_m(r.case.span_m), r.case.speed_kmh);
     for k in keys {
         let _ = write!(s, ",{}", opt(r.case.get(k)));
     }
-    let _ = write!(
-        s,
-        ",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-        l.n_supports,
-        l.regular_spans,
-        l.window_spans,
-        l.section_m,
-        l.window_m.0,
-        l.window_m.1,
-        l.supports_per_km(),
-        o.static_sag_m * 1e3,
-        o.nominal.mean,
-        o.nominal.std,
-        o.nominal.max,
-        o.nominal.min,
-        opt(o.sigma_star_mm),
-        opt(o.tolerance_mm),
-        o.active_limit.as_deref().unwrap_or(""),
+    let cells = [
+        fmt::count(l.n_supports),
+        fmt::count(l.regular_spans),
+        fmt::count(l.window_spans),
+        fmt::length_m(l.section_m),
+        fmt::length_m(l.window_m.0),
+        fmt::length_m(l.window_m.1),
+        format!("{:.6}", l.supports_per_km()),
+        fmt::length_mm(o.static_sag_m * 1e3),
+        fmt::force_n(o.nominal.mean),
+        fmt::force_n(o.nominal.std),
+        fmt::force_n(o.nominal.max),
+        fmt::force_n(o.nominal.min),
+        mm(o.sigma_star_mm),
+        mm(o.tolerance_mm),
+        o.active_limit.as_deref().unwrap_or("").to_string(),
         quote(o.no_answer.as_deref().unwrap_or("")),
-        o.direct_samples,
-        o.nominal_contact_loss,
-    );
+        fmt::count(o.direct_samples),
+        fmt::flag(o.nominal_contact_loss),
+    ];
+    for c in cells {
+        let _ = write!(s, ",{c}");
+    }
     s
 }
 
@@ -391,7 +394,12 @@ pub fn layouts_csv(r: &SpanStudy) -> String {
 }
 
 /// candidates.csv: every candidate of the optimisation in evaluation order.
-pub fn candidates_csv(c: &[Candidate]) -> String {
+pub fn candidates_csv(r: &SpanStudy) -> String {
+    let c: &[Candidate] = &r.candidates;
+    let objective = r
+        .optimum
+        .as_ref()
+        .map_or(Objective::SigmaStar, |o| o.objective);
     let rows: Vec<&Row> = c.iter().map(|c| &c.row).collect();
     let keys = param_keys(&rows);
     let mut s = format!(
@@ -409,7 +417,10 @@ pub fn candidates_csv(c: &[Candidate]) -> String {
             },
             c.layout_index.map_or(String::new(), |i| i.to_string()),
             c.value,
-            c.cost,
+            match objective {
+                Objective::SigmaStar => fmt::length_mm(c.cost),
+                Objective::NominalStd => fmt::force_n(c.cost),
+            },
             c.row.case.fixed_counts.is_some(),
             row_cells(&c.row, &keys)
         );

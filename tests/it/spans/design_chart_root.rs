@@ -161,7 +161,7 @@ fn csv_holds_sag_and_supports(path: &Path) {
             .split(',')
             .map(|x| x.parse().unwrap_or(f64::NAN))
             .collect();
-        assert!((c[per_km] - 1000.0 / c[span]).abs() < 1e-9, "{l}");
+        assert!((c[per_km] - 1000.0 / c[span]).abs() < 1e-6, "{l}"); // 6 decimals
         let expect = if c[span] == 7.0 { 1.0..3.0 } else { 3.0..5.0 };
         assert!(expect.contains(&c[sag]), "{l}");
     }

@@ -121,6 +121,9 @@ fn sag_ok(r: &Row, max_sag: Option<f64>) -> bool {
     max_sag.is_none_or(|m| r.outcome.static_sag_m <= m)
 }
 
+/// A span line's key: the span's bits and its further keys.
+type LineKey = (u64, Vec<(String, u64)>);
+
 /// The further keys of a case, sorted by key, as a grouping key.
 fn set_key(set: &[(String, f64)]) -> Vec<(String, u64)> {
     let mut k: Vec<(String, u64)> = set.iter().map(|(n, v)| (n.clone(), v.to_bits())).collect();
@@ -131,8 +134,8 @@ fn set_key(set: &[(String, f64)]) -> Vec<(String, u64)> {
 /// The span lines of the table: the rows of one span and one set of further keys (grid points
 /// and cases; refinement rows with fixed counts are left out), each speed once, ascending.
 fn lines(layouts: &[Row]) -> Vec<Vec<&Row>> {
-    let mut order: Vec<(u64, Vec<(String, u64)>)> = Vec::new();
-    let mut by: HashMap<(u64, Vec<(String, u64)>), Vec<&Row>> = HashMap::new();
+    let mut order: Vec<LineKey> = Vec::new();
+    let mut by: HashMap<LineKey, Vec<&Row>> = HashMap::new();
     for r in layouts.iter().filter(|r| r.case.fixed_counts.is_none()) {
         let k = (r.case.span_m.to_bits(), set_key(&r.case.set));
         let line = by.entry(k.clone()).or_insert_with(|| {

@@ -39,7 +39,7 @@ speed_kmh = [110.0, 150.0]
 achievable_sigma_mm = [0.001, 10.0, 1000.0]
 "#;
 
-fn entries<'a>(v: &'a Value, sigma: f64) -> Vec<&'a Value> {
+fn entries(v: &Value, sigma: f64) -> Vec<&Value> {
     v["design_chart"]
         .as_array()
         .unwrap()

@@ -85,6 +85,7 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
         Some(s) => Some((
             layout::check(study)?,
             s.optimise.as_ref().map_or(0, |o| o.max_evaluations),
+            chart_searches(study, s),
         )),
         None => None,
     };
@@ -134,15 +135,29 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
             "verdict and plan of one surveyed section, with its direct check".to_string(),
         ),
     ];
-    if let Some((k, evals)) = layouts {
+    if let Some((k, evals, searches)) = layouts {
         let (a, b) = measured::LAYOUT_S;
         let (c, d) = measured::EVALUATION_S;
+        let roots = searches * layout::chart::TYPICAL_EVALUATIONS;
         estimates.push((
             "spans",
-            k as f64 * (a + b * n) * steps_scale + evals as f64 * (c + d * n) * steps_scale,
+            k as f64 * (a + b * n) * steps_scale
+                + (evals + roots) as f64 * (c + d * n) * steps_scale,
             format!(
-                "{k} layouts × {} samples + up to {evals} refinement evaluations",
-                study.errors.samples
+                "{k} layouts × {} samples + up to {evals} refinement evaluations{}",
+                study.errors.samples,
+                if searches == 0 {
+                    String::new()
+                } else {
+                    format!(
+                        " + about {roots} design-chart evaluations ({})",
+                        if searches == 1 {
+                            "1 root search".to_string()
+                        } else {
+                            format!("{searches} root searches")
+                        }
+                    )
+                }
             ),
         ));
     }
@@ -158,11 +173,20 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
         steps: sim.steps,
         window_records: sim.window_steps.len(),
         modes,
-        layouts,
+        layouts: layouts.map(|(k, e, _)| (k, e)),
         build_s,
         layouts_s,
         estimates,
     })
+}
+
+/// Root searches the design chart may run (0 without `achievable_sigma_mm`).
+fn chart_searches(study: &Study, s: &crate::study::spans::SpansSettings) -> usize {
+    let x = s.achievable_sigma().len();
+    if x == 0 {
+        return 0;
+    }
+    layout::cases(study, s).map_or(0, |c| layout::chart::possible_searches(&c, x))
 }
 
 /// The text `ocrtol check` prints: the derived values and estimates as `#` comments, then the

@@ -156,6 +156,26 @@ fn lines(layouts: &[Row]) -> Vec<Vec<&Row>> {
         .collect()
 }
 
+/// Typical evaluations of one root search (3 to 5 on the bundled studies; at most
+/// [`ROOT_MAX_ITERATIONS`]), for `check`'s estimate.
+pub const TYPICAL_EVALUATIONS: usize = 5;
+
+/// Root searches the chart may run for `cases` and `achievable` σ values: one per span line
+/// with at least two speeds and per σ (a line whose speeds do not bracket a crossing runs
+/// none).
+pub fn possible_searches(cases: &[Case], achievable: usize) -> usize {
+    let mut speeds: HashMap<LineKey, Vec<u64>> = HashMap::new();
+    for c in cases.iter().filter(|c| c.fixed_counts.is_none()) {
+        let v = speeds
+            .entry((c.span_m.to_bits(), set_key(&c.set)))
+            .or_default();
+        if !v.contains(&c.speed_kmh.to_bits()) {
+            v.push(c.speed_kmh.to_bits());
+        }
+    }
+    speeds.values().filter(|v| v.len() >= 2).count() * achievable
+}
+
 /// What the chart needs besides the rows.
 pub struct ChartInput<'a> {
     /// The span study's base study.

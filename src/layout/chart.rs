@@ -440,3 +440,98 @@ fn root(
     e.root = Some(at);
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::layout::{Layout, Nominal, Outcome};
+
+    fn row(span: f64, speed: f64, sigma_mm: Option<f64>, sag_mm: f64, origin: &str) -> Row {
+        Row {
+            case: Case {
+                span_m: span,
+                speed_kmh: speed,
+                set: Vec::new(),
+                fixed_counts: None,
+                origin: origin.into(),
+                span_key: None,
+            },
+            layout: Layout {
+                span_m: span,
+                regular_spans: 1,
+                window_spans: 1,
+                n_supports: 3,
+                n_flanges: 1,
+                section_m: span,
+                window_m: (0.0, span),
+                x_start_m: 0.0,
+            },
+            outcome: Outcome {
+                nominal: Nominal {
+                    max: 0.0,
+                    min: 0.0,
+                    mean: 0.0,
+                    std: 0.0,
+                },
+                nominal_contact_loss: false,
+                static_sag_m: sag_mm * 1e-3,
+                sigma_star_mm: sigma_mm,
+                tolerance_mm: sigma_mm.map(|s| 3.0 * s),
+                active_limit: sigma_mm.map(|_| "limits.p_loss_max".into()),
+                no_answer: None,
+                direct_samples: 0,
+                elapsed_s: 0.0,
+            },
+        }
+    }
+
+    // What: the grouping of the table into span lines. Goal: grid points and cases of one span
+    // form one line sorted by speed, each speed once; a refinement row (fixed counts) is left
+    // out; the count of possible root searches follows the lines with two speeds or more.
+    #[test]
+    fn cases_join_the_grid_line_of_their_span() {
+        let mut fixed = row(8.5, 130.0, Some(9.0), 3.0, "spans.optimise");
+        fixed.case.fixed_counts = Some((40, 24));
+        let rows = vec![
+            row(8.0, 130.0, Some(11.0), 3.7, "spans.span_m"),
+            row(9.0, 130.0, Some(16.0), 6.0, "spans.span_m"),
+            row(8.0, 150.0, Some(6.0), 3.7, "spans.cases[0]"),
+            row(8.0, 90.0, Some(31.0), 3.7, "spans.cases[1]"),
+            row(8.0, 130.0, Some(11.0), 3.7, "spans.cases[2]"),
+            fixed,
+        ];
+        let l = lines(&rows);
+        assert_eq!(l.len(), 2);
+        let speeds: Vec<f64> = l[0].iter().map(|r| r.case.speed_kmh).collect();
+        assert_eq!(speeds, vec![90.0, 130.0, 150.0]);
+        assert_eq!(l[1].len(), 1);
+        let cases: Vec<Case> = rows.iter().map(|r| r.case.clone()).collect();
+        assert_eq!(possible_searches(&cases, 2), 2);
+    }
+
+    // What: the admissible spans per speed. Goal: σ* ≥ X and the sag within its limit; a
+    // layout without an admissible σ is never admissible.
+    #[test]
+    fn admissible_spans_need_sigma_and_sag() {
+        let rows = vec![
+            row(7.0, 130.0, Some(7.6), 2.1, "spans.span_m"),
+            row(8.0, 130.0, Some(11.6), 3.7, "spans.span_m"),
+            row(9.0, 130.0, Some(16.8), 6.0, "spans.span_m"),
+            row(10.0, 130.0, None, 8.0, "spans.span_m"),
+        ];
+        let base = Study::default();
+        let spans = SpansSettings::default();
+        let parts = SharedParts::new();
+        let input = ChartInput {
+            base: &base,
+            spans: &spans,
+            achievable: &[0.010],
+            max_sag: Some(0.005),
+            parts: &parts,
+        };
+        let a = admissible(&input, &rows);
+        assert_eq!(a.len(), 1);
+        assert_eq!(a[0].spans_m, vec![7.0, 8.0, 9.0, 10.0]);
+        assert_eq!(a[0].admissible_m, vec![8.0]);
+    }
+}

@@ -5,7 +5,7 @@
 use plotters::prelude::*;
 
 use super::style::{
-    BEYOND_FILL, Key, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err, legend_strip,
+    BEYOND_FILL, Key, LIMIT_GREY, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err, legend_strip,
     range, shade_x, sigma_colour, sigma_colour_index, vline,
 };
 
@@ -193,15 +193,27 @@ pub fn profiles(
     Ok(svg)
 }
 
+/// An acceptance limit on the quantity of a histogram: its legend label and, per panel, its
+/// value and the words that say how it was set (shown in the panel's title, not over the data).
+pub struct PanelLimit {
+    /// Legend label, e.g. "std limit (limits.std_max_ratio)".
+    pub legend: String,
+    /// Per panel, in the order of the cases: the value and its words.
+    pub panels: Vec<(f64, String)>,
+}
+
 /// Histograms of one window indicator, one panel per σ on a shared x axis, each with the
-/// nominal value as a dashed red line (the source paper's figures 5–7).
+/// nominal value as a dashed red line (the source paper's figures 5–7) and the limit, where
+/// there is one, as a solid dark grey line.
 pub fn histograms(
     quantity: &str,
     unit: &str,
     cases: &[(f64, Vec<f64>)],
     nominal: f64,
+    limit: Option<&PanelLimit>,
     title: &str,
 ) -> Result<String, String> {
+    let limit_at = |i: usize| limit.and_then(|l| l.panels.get(i));
     let panels = cases.len().max(1);
     let mut svg = String::new();
     {
@@ -222,6 +234,7 @@ pub fn histograms(
                 format!("nominal {nominal:.2} {unit}"),
                 Key::Dashed(NOMINAL_RED),
             )))
+            .chain(limit.map(|l| (l.legend.clone(), Key::Line(LIMIT_GREY, 2))))
             .collect();
         let area = legend_strip(&rest, &keys)?;
         let (xlo, xhi) = range(
@@ -229,7 +242,8 @@ pub fn histograms(
                 .iter()
                 .flat_map(|c| c.1.iter())
                 .copied()
-                .chain([nominal]),
+                .chain([nominal])
+                .chain(limit.iter().flat_map(|l| l.panels.iter().map(|p| p.0))),
         );
         let bins = 60usize;
         let width = (xhi - xlo) / bins as f64;
@@ -248,7 +262,10 @@ pub fn histograms(
             } else {
                 String::new()
             };
-            let label = format!("σ = {s} mm, {} samples", v.len());
+            let label = match limit_at(i) {
+                Some((_, words)) => format!("σ = {s} mm, {} samples; {words}", v.len()),
+                None => format!("σ = {s} mm, {} samples", v.len()),
+            };
             let mut chart = axes(
                 a,
                 Some(&label),
@@ -281,6 +298,14 @@ pub fn histograms(
                     NOMINAL_RED.stroke_width(2),
                 ))
                 .map_err(err)?;
+            if let Some(&(at, _)) = limit_at(i) {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(at, 0.0), (at, top)],
+                        LIMIT_GREY.stroke_width(2),
+                    ))
+                    .map_err(err)?;
+            }
         }
         root.present().map_err(err)?;
     }
@@ -619,11 +644,13 @@ pub fn sensitivity(x: &[f64], rms: &[f64], title: &str) -> Result<String, String
 }
 
 /// One series of a span study: σ* and the nominal std against a parameter (span length or
-/// speed), two panels sharing the x axis, with the optimum marked where there is one.
+/// speed), two panels sharing the x axis, with the best point marked where there is one and
+/// named in the legend as `best_label` says (a refined optimum or a grid point).
 pub fn span_study(
     x_desc: &str,
     points: &[(f64, Option<f64>, f64)],
     best: Option<(f64, f64)>,
+    best_label: &str,
     title: &str,
 ) -> Result<String, String> {
     let mut svg = String::new();
@@ -639,7 +666,7 @@ pub fn span_study(
             ("nominal window std [N]".to_string(), Key::Line(grey, 2)),
         ];
         if best.is_some() {
-            keys.push(("optimum (argmin)".to_string(), Key::Marker(NOMINAL_RED)));
+            keys.push((best_label.to_string(), Key::Marker(NOMINAL_RED)));
         }
         let area = legend_strip(&rest, &keys)?;
         let (top, bottom) = area.split_vertically(285);

@@ -12,6 +12,7 @@ use super::table::Table;
 use crate::results::montecarlo::{McSummary, SAMPLES, SUMMARY};
 use crate::results::spans::{LAYOUTS, SPANS, SpansReport};
 use crate::results::tolerance::{CURVES, THRESHOLDS, TOLERANCE, ToleranceFile};
+use crate::study::Study;
 use crate::tolerance::Method;
 
 /// The files of the simulated section and the study beside the results.
@@ -149,6 +150,8 @@ pub(crate) struct Tolerance {
 pub(crate) struct Results {
     /// `study.resolved.toml`.
     pub(crate) study_toml: Option<String>,
+    /// `study.resolved.toml` read as a study (every key explicit, its `[derived]` table kept).
+    pub(crate) study: Option<Study>,
     /// Of `montecarlo`.
     pub(crate) mc: Option<MonteCarlo>,
     /// Of `tolerance`.
@@ -181,6 +184,7 @@ impl Results {
         Ok(Self {
             nominal_force: nominal_force(f)?,
             study_toml: f.text(STUDY)?.map(str::to_string),
+            study: study(f)?,
             sensitivity: f.table(SENSITIVITY)?,
             profiles: f.pair(f.table(PROFILES)?, f.table(EXAMPLES)?, (PROFILES, EXAMPLES))?,
             mc,
@@ -188,6 +192,20 @@ impl Results {
             spans,
         })
     }
+}
+
+/// study.resolved.toml as the study it resolves.
+fn study(f: &Folder) -> Result<Option<Study>, InputError> {
+    f.text(STUDY)?
+        .map(|t| {
+            Study::from_toml(t).map_err(|e| {
+                InputError::new(
+                    &f.path(STUDY),
+                    format!("not a study as this ocrtol version writes it: {e}"),
+                )
+            })
+        })
+        .transpose()
 }
 
 /// summary.json and samples.csv: both or neither, a finished run, every sample's row.

@@ -3,11 +3,15 @@
 //! across figures, and min/max decimation of long series per pixel column.
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// Figure width [px].
 pub const WIDTH: u32 = 1000;
+/// At most this many ticks on an x axis and on a y axis.
+pub(crate) const X_TICKS: usize = 10;
+const Y_TICKS: usize = 6;
 /// Height of the legend strip [px].
 const LEGEND_H: u32 = 34;
 
@@ -51,6 +55,8 @@ pub(crate) const BEYOND_FILL: RGBColor = RGBColor(235, 235, 235);
 
 /// Red of nominal values and limits.
 pub(crate) const NOMINAL_RED: RGBColor = RGBColor(214, 39, 40);
+/// Dark grey of an acceptance limit drawn on a figure (`[limits]`).
+pub(crate) const LIMIT_GREY: RGBColor = RGBColor(64, 64, 64);
 /// Grey-blue of the shaded window.
 pub(crate) const WINDOW_FILL: RGBColor = RGBColor(228, 236, 250);
 
@@ -131,6 +137,37 @@ pub(crate) fn legend_strip<'b>(
     Ok(rest)
 }
 
+/// Labels on an axis of at most `n` ticks over `range`: as many decimals as plotters' tick
+/// step needs and no more, the same for every tick of the axis (100, not 100.0, for a whole
+/// step; 0.5 and 1.0 for a step of 0.5).
+pub(crate) fn tick_formatter(range: (f64, f64), n: usize) -> impl Fn(&f64) -> String {
+    let ticks = RangedCoordf64::from(range.0..range.1).key_points(n);
+    let step = ticks.windows(2).map(|w| w[1] - w[0]).fold(f64::NAN, f64::min);
+    let decimals = step_decimals(step);
+    move |v: &f64| {
+        let t = format!("{v:.decimals$}");
+        // no "-0" for a tick at zero that round-off put just below it
+        if t.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            t.trim_start_matches('-').to_string()
+        } else {
+            t
+        }
+    }
+}
+
+/// The fewest decimals (at most 9) that write `step` exactly: 0 for a whole step.
+pub(crate) fn step_decimals(step: f64) -> usize {
+    if !(step.is_finite() && step > 0.0) {
+        return 1;
+    }
+    (0..9)
+        .find(|&d| {
+            let scaled = step * 10f64.powi(d as i32);
+            (scaled - scaled.round()).abs() <= 1e-6 * scaled
+        })
+        .unwrap_or(9)
+}
+
 /// Title, axes with descriptions and a light major grid on `area`.
 pub(crate) fn axes<'a, 'b>(
     area: &'a Area<'b>,
@@ -150,13 +187,16 @@ pub(crate) fn axes<'a, 'b>(
         .y_label_area_size(72)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(err)?;
+    let (x_tick, y_tick) = (tick_formatter(x, X_TICKS), tick_formatter(y, Y_TICKS));
     // a light major grid only: no minor lines
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .bold_line_style(RGBColor(230, 230, 230))
-        .x_labels(10)
-        .y_labels(6)
+        .x_labels(X_TICKS)
+        .y_labels(Y_TICKS)
+        .x_label_formatter(&x_tick)
+        .y_label_formatter(&y_tick)
         .x_desc(x_desc)
         .y_desc(y_desc)
         .label_style(("sans-serif", 16))
@@ -235,6 +275,20 @@ pub(crate) fn decimate(x: &[f64], y: &[f64], x0: f64, x1: f64, px: usize) -> Vec
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ticks_of_a_whole_step_have_no_decimals() {
+        let f = tick_formatter((0.0, 362.0), 10);
+        assert_eq!((f(&100.0), f(&0.0), f(&-0.0)), ("100".into(), "0".into(), "0".into()));
+        // a step of 0.5 keeps one decimal on every tick
+        let f = tick_formatter((0.0, 4.2), 10);
+        assert_eq!((f(&0.5), f(&1.0)), ("0.5".into(), "1.0".into()));
+        let f = tick_formatter((0.0, 1.1), 6);
+        assert_eq!(f(&0.2), "0.2");
+        assert_eq!(step_decimals(0.25), 2);
+        assert_eq!(step_decimals(50.0), 0);
+        assert_eq!(step_decimals(2e-4), 4);
+    }
 
     #[test]
     fn decimation_keeps_peaks_and_bounds_the_count() {

@@ -76,7 +76,7 @@ fn figures(r: &Results) -> Result<Vec<Figure>, ReportError> {
         figs.push(section::profiles(prof, ex, window_m)?);
     }
     if let Some(m) = &r.mc {
-        montecarlo::figures(m, &mut figs)?;
+        montecarlo::figures(m, r.study.as_ref().map(|s| &s.limits), &mut figs)?;
     }
     if let Some(t) = &r.tol
         && let Some(curves) = &t.curves

@@ -1,15 +1,17 @@
 //! The Monte Carlo part of the page: the table of window indicators per σ (summary.json), the
-//! histograms of samples.csv and the rare-event figure.
+//! histograms of samples.csv (the std histogram with the study's std limit) and the rare-event
+//! figure (with `limits.p_loss_max`).
 
 use std::fmt::Write as _;
 
 use super::{ReportError, fig_err};
-use crate::report::figures;
+use crate::report::figures::{self, PanelLimit};
 use crate::report::html::{Figure, exact_cell, num_cell, num_span};
 use crate::report::inputs::{InputError, MonteCarlo};
 use crate::report::rare_figure::{RarePoint, rare_events};
 use crate::report::table::Table;
 use crate::results::montecarlo::McSummary;
+use crate::study::{JudgedIndicators, LimitSettings};
 
 const SRC: &str = "summary.json";
 
@@ -48,10 +50,11 @@ pub(super) fn section(s: &McSummary) -> String {
     h
 }
 
-/// One σ case of samples.csv: σ [mm], and per sample the window max, min and std [N].
+/// One σ case of samples.csv: σ [mm], and per sample the window max, min and std, and the
+/// window mean of the raw and of the filtered force [N].
 struct Case {
     sigma_mm: f64,
-    per: [Vec<f64>; 3],
+    per: [Vec<f64>; 5],
 }
 
 /// The σ cases of samples.csv, in the order of its rows.
@@ -61,6 +64,8 @@ fn cases(t: &Table) -> Result<Vec<Case>, InputError> {
         t.numbers(&["max_n", "max"])?,
         t.numbers(&["min_n", "min"])?,
         t.numbers(&["std_n", "std"])?,
+        t.numbers(&["mean_n", "mean"])?,
+        t.numbers(&["filtered_mean_n", "filtered_mean"])?,
     ];
     let mut cases: Vec<Case> = Vec::new();
     for (i, &s) in sigma.iter().enumerate() {
@@ -78,10 +83,49 @@ fn cases(t: &Table) -> Result<Vec<Case>, InputError> {
     Ok(cases)
 }
 
-/// The histograms of the window max, min and std per σ, and the rare-event figure where
-/// summary.json holds its estimates.
-pub(super) fn figures(mc: &MonteCarlo, out: &mut Vec<Figure>) -> Result<(), ReportError> {
+/// The study's std limit on each σ panel of the std histogram: the absolute `std_max_n`, or
+/// `std_max_ratio` × the mean over the panel's samples of their window mean force (raw or
+/// filtered, as the limits judge). None without a std limit.
+fn std_limit(l: &LimitSettings, cases: &[Case]) -> Option<PanelLimit> {
+    let (key, on) = match l.indicators {
+        JudgedIndicators::Raw => (3, ""),
+        JudgedIndicators::Filtered => (4, "filtered "),
+    };
+    let panels = if let Some(r) = l.std_max_ratio {
+        let at = |c: &Case| {
+            let m = &c.per[key];
+            let mean = m.iter().sum::<f64>() / m.len().max(1) as f64;
+            (
+                r * mean,
+                format!("{on}std limit {r} × mean {mean:.2} N = {:.2} N", r * mean),
+            )
+        };
+        cases.iter().map(at).collect()
+    } else {
+        let n = l.std_max_n?;
+        let words = format!("{on}std limit {n} N");
+        cases.iter().map(|_| (n, words.clone())).collect()
+    };
+    let which = if l.std_max_ratio.is_some() {
+        "std_max_ratio"
+    } else {
+        "std_max_n"
+    };
+    Some(PanelLimit {
+        legend: format!("{on}std limit (limits.{which})"),
+        panels,
+    })
+}
+
+/// The histograms of the window max, min and std per σ (the std with the study's std limit
+/// where `limits` has one), and the rare-event figure where summary.json holds its estimates.
+pub(super) fn figures(
+    mc: &MonteCarlo,
+    limits: Option<&LimitSettings>,
+    out: &mut Vec<Figure>,
+) -> Result<(), ReportError> {
     let cases = cases(&mc.samples)?;
+    let std_limit = limits.and_then(|l| std_limit(l, &cases));
     let n = &mc.summary.nominal;
     for (idx, (q, title, nominal)) in [
         ("max", "Window maximum of the raw contact force", n.max),
@@ -100,24 +144,32 @@ pub(super) fn figures(mc: &MonteCarlo, out: &mut Vec<Figure>) -> Result<(), Repo
             .map(|c| (c.sigma_mm, c.per[idx].clone()))
             .collect();
         let file = format!("histogram_{q}.svg");
-        let svg = figures::histograms(q, "N", &per, nominal, &format!("{title} per σ"))
+        let limit = std_limit.as_ref().filter(|_| q == "std");
+        let svg = figures::histograms(q, "N", &per, nominal, limit, &format!("{title} per σ"))
             .map_err(fig_err(&file))?;
+        let limit_words = if limit.is_some() {
+            "; the solid dark grey line is the study's std limit, set as each panel's title says \
+             (a ratio limit applies to each section's own mean force: the line is at the ratio × \
+             the panel's average of it)"
+        } else {
+            ""
+        };
         out.push(Figure {
             file,
             svg,
             caption: format!(
                 "Distribution of the window {q} over the samples, one panel per σ on a shared \
-                 axis; the dashed red line is the nominal section's value."
+                 axis; the dashed red line is the nominal section's value{limit_words}."
             ),
         });
     }
-    out.extend(rare_figure(&mc.summary)?);
+    out.extend(rare_figure(&mc.summary, limits.map(|l| l.p_loss_max))?);
     Ok(())
 }
 
 /// P(loss) against σ when summary.json holds the rare-event estimates (`montecarlo
 /// --rare-events`).
-fn rare_figure(s: &McSummary) -> Result<Option<Figure>, ReportError> {
+fn rare_figure(s: &McSummary, p_loss_max: Option<f64>) -> Result<Option<Figure>, ReportError> {
     let pts: Vec<RarePoint> = s
         .cases
         .iter()
@@ -137,6 +189,7 @@ fn rare_figure(s: &McSummary) -> Result<Option<Figure>, ReportError> {
     }
     let svg = rare_events(
         &pts,
+        p_loss_max,
         "Contact loss in the window: importance sampling on the affine map",
     )
     .map_err(fig_err("p_loss_rare.svg"))?;
@@ -146,8 +199,9 @@ fn rare_figure(s: &McSummary) -> Result<Option<Figure>, ReportError> {
         caption: "Probability that a section loses contact in the window against σ, on a log \
                   scale: the importance-sampling estimate on the exact affine map with its 95 % \
                   interval (blue), the bounds max P_t ≤ P ≤ ΣP_t of the union of half-spaces (band), \
-                  and the plain Monte Carlo fraction with its Clopper–Pearson interval where a \
-                  sample lost contact (red)."
+                  the plain Monte Carlo fraction with its Clopper–Pearson interval where a \
+                  sample lost contact (red), and the study's admissible probability p_loss_max \
+                  (dashed grey) where study.resolved.toml is in the folder."
             .into(),
     }))
 }

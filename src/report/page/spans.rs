@@ -7,6 +7,7 @@ use super::ReportError;
 use crate::report::figures;
 use crate::report::html::{Figure, esc, exact_cell, num_cell, num_span};
 use crate::report::inputs::InputError;
+use crate::layout::Source;
 use crate::results::spans::{BestReport, LayoutReport, SpansReport};
 
 const SRC: &str = "spans.json";
@@ -74,7 +75,8 @@ fn optimum(b: &BestReport, h: &mut String) {
     };
     let _ = writeln!(
         h,
-        "<p>Optimum of {} over {}: {} = {} with σ* = {} mm.{edge} {}</p>",
+        "<p>{} ({}) over {}: {} = {} with σ* = {} mm.{edge} {}</p>",
+        capitalised(best_label(b)),
         esc(b.objective.as_str()),
         esc(&b.parameter),
         esc(&b.parameter),
@@ -98,7 +100,8 @@ const LINES: [(usize, &str, &str, &str, &str, &str); 2] = [
         "regular span length L [m]",
         "σ* and nominal window std against span length at {} km/h",
         "Top: the largest admissible σ of the support errors for each regular span length \
-         (higher is more tolerant), with the argmin optimum in red; bottom: the nominal \
+         (higher is more tolerant), with the best point in red (the legend says whether a \
+         refinement found it or it is the best grid point); bottom: the nominal \
          section's window std.",
     ),
     (
@@ -111,6 +114,23 @@ const LINES: [(usize, &str, &str, &str, &str, &str); 2] = [
          much installation tolerance a slower or faster service gives or costs.",
     ),
 ];
+
+/// What the marked point is: the argmin optimum only where a refinement ran and found it;
+/// otherwise the best grid point, and why it was not refined.
+fn best_label(b: &BestReport) -> &'static str {
+    match (b.evaluations, b.source) {
+        (0, _) if b.at_grid_edge => "best grid point (end of range: not refined)",
+        (0, _) => "best grid point (not refined)",
+        (_, Source::Refinement) => "optimum (argmin)",
+        (_, Source::Grid) => "best grid point (the refinement found none better)",
+    }
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+}
 
 /// The most common value of `v` (the first of equally common ones).
 fn mode(v: &[f64]) -> Option<f64> {
@@ -157,7 +177,9 @@ pub(super) fn figures(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), Repo
             .filter(|b| b.0[fixed] == at && param.contains(keyword))
             .map(|b| (b.0[vary], b.1));
         // a figure that cannot be drawn is reported as the results folder's, as it always was
-        let svg = figures::span_study(x_desc, &pts, b, &title.replace("{}", &at.to_string()))
+        let label = s.best.as_ref().map_or("", best_label);
+        let title = title.replace("{}", &at.to_string());
+        let svg = figures::span_study(x_desc, &pts, b, label, &title)
             .map_err(|e| {
                 InputError::new(file.as_ref(), format!("figure could not be drawn: {e}"))
             })?;

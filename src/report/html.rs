@@ -92,6 +92,16 @@ th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; }
 th { background: #f2f2f2; text-align: left; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .answer { font-size: 1.15em; background: #eef4ff; border: 1px solid #b8cdf0; padding: 0.6em 1em; }
+section.study { border: 1px solid #b8cdf0; background: #f7faff; padding: 0 1em 0.4em; margin-top: 1em; }
+section.study h2 { margin-top: 0.5em; }
+section.study h3 { font-size: 1.05em; margin: 0.8em 0 0.2em; }
+section.study table { width: 100%; }
+section.study th { width: 9em; }
+section.study table.limits th { width: auto; }
+table.limits col.key { width: 14em; }
+table.limits col.value { width: 5em; }
+ul.limitations { font-size: 0.95em; padding-left: 1.4em; }
+ul.limitations li { margin: 0.25em 0; }
 figure { margin: 1.2em 0; break-inside: avoid; page-break-inside: avoid; }
 figure svg { width: 100%; height: auto; display: block; }
 figcaption { font-size: 0.9em; color: #333; margin-top: 0.3em; }

@@ -2,8 +2,10 @@
 //! alone (no physics, no files). One module per kind of result.
 
 mod montecarlo;
+mod limitations;
 mod section;
 mod spans;
+mod study_box;
 mod tolerance;
 
 use std::path::Path;
@@ -35,10 +37,10 @@ fn fig_err(file: &str) -> impl Fn(String) -> ReportError + '_ {
     }
 }
 
-/// The page of `r`, the results of the folder `dir` (named on the page): the tolerance, Monte
-/// Carlo and span sections, then the figures.
+/// The page of `r`, the results of the folder `dir` (named on the page): the study box and the
+/// assumptions, the tolerance, Monte Carlo and span sections, then the figures.
 pub(crate) fn page(r: &Results, dir: &Path) -> Result<Page, ReportError> {
-    let mut sections = Vec::new();
+    let mut sections = vec![study_box::section(r), limitations::section()];
     if let Some(t) = &r.tol {
         sections.push(tolerance::section(&t.file));
     }

@@ -5,7 +5,11 @@
 //! histograms contain the nominal value as a dashed red line; (b) every number of report.html's
 //! tables, found by its `data-src` file and `data-key` JSON pointer, equals the value in that
 //! file at the printed precision (half a unit of the last printed digit); (c) a folder with a
-//! missing or corrupt file → exit code 2 naming the file, and nothing written.
+//! missing or corrupt file → exit code 2 naming the file, and nothing written; (d) issue 21's
+//! front matter: the Study box, with the values of the paper study's three limits, comes before
+//! the first figure, the "Assumptions and limitations" section prints every item of
+//! docs/limitations.md, the std histogram draws the std limit in each panel with its label, and
+//! the ticks along the section (a whole step) do not end in ".0".
 
 use std::path::Path;
 
@@ -158,8 +162,7 @@ fn report_figures_numbers_and_bad_folders() {
         let rest = &piece[piece.find("data-key=\"").unwrap() + 10..];
         let key = &rest[..rest.find('"').unwrap()];
         let printed = &rest[rest.find('>').unwrap() + 1..rest.find('<').unwrap()];
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join(src)).unwrap()).unwrap();
+        let json = read_as_json(&out.join(src));
         let want = json
             .pointer(key)
             .and_then(|v| v.as_f64())
@@ -197,6 +200,8 @@ fn report_figures_numbers_and_bad_folders() {
     ] {
         assert!(!html.contains(f), "report.html contains {f:?}");
     }
+
+    front_matter(&out, &html);
 
     // (c) bad folders: a missing partner file, a corrupt JSON, an empty folder
     let bad = |name: &str, prepare: &dyn Fn(&std::path::Path), must: &str| {
@@ -258,6 +263,64 @@ fn report_figures_numbers_and_bad_folders() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
+/// (d) of [`report_figures_numbers_and_bad_folders`]: the front matter of the paper study's
+/// report in `out`, whose page is `html`.
+fn front_matter(out: &Path, html: &str) {
+    let study = html.find("<section class=\"study\"").expect("no Study box");
+    let first_figure = html.find("<figure").expect("no figure");
+    let end = study + html[study..].find("</section>").unwrap();
+    assert!(end < first_figure, "the Study box ends after the first figure");
+    let what = &html[study..end];
+    for (key, value) in [
+        ("std_max_ratio", "0.3"),
+        ("std_exceed_prob", "0.05"),
+        ("p_loss_max", "0.01"),
+    ] {
+        let cell = format!("data-key=\"/limits/{key}\">{value}<");
+        assert!(what.contains(&cell), "the Study box lacks limits.{key} = {value}");
+    }
+    let assumptions = html
+        .find("<h2 id=\"assumptions\">Assumptions and limitations</h2>")
+        .expect("no Assumptions section");
+    assert!(assumptions < first_figure);
+    let docs = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/limitations.md"
+    ))
+    .unwrap();
+    let heads: Vec<&str> = docs
+        .lines()
+        .filter_map(|l| l.strip_prefix("- **")?.split("**").next())
+        .collect();
+    assert!(heads.len() >= 6, "{heads:?}");
+    for h in heads {
+        assert!(
+            html.contains(&format!("<li><strong>{h}</strong>")),
+            "{h:?} of docs/limitations.md is not on the page"
+        );
+    }
+    // the std limit: a solid dark grey line in each of the 4 panels, labelled in each title
+    let svg = std::fs::read_to_string(out.join("histogram_std.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let t = texts(&doc);
+    assert_eq!(t.matches("std limit 0.3 × mean").count(), 4, "{t}");
+    assert!(t.contains("std limit (limits.std_max_ratio)"), "{t}");
+    // below the title and legend strips (70 px), as the nominal lines above
+    let lines = doc
+        .descendants()
+        .filter(|n| n.attribute("stroke") == Some("#404040"))
+        .filter_map(|n| n.attribute("points")?.split([',', ' ']).nth(1)?.parse().ok())
+        .filter(|&y: &f64| y > 70.0)
+        .count();
+    assert_eq!(lines, 4, "std limit lines");
+    // ticks of a whole step (x along the section: 0, 50, 100, … m) have no ".0"
+    for file in ["nominal_force.svg", "profiles.svg", "sensitivity.svg"] {
+        let svg = std::fs::read_to_string(out.join(file)).unwrap();
+        let t = texts(&roxmltree::Document::parse(&svg).unwrap());
+        assert!(t.contains("| 100 |") && !t.contains("100.0"), "{file}: {t}");
+    }
+}
+
 /// Source: issue 9, "Verification" (spans results).
 /// Setup: `ocrtol spans` on a two-layout study (7.5 and 8 m spans at 130 km/h, 400 samples, no
 /// optimisation) writes spans.json and calls the report.
@@ -313,6 +376,17 @@ fn span_report_numbers_and_figure() {
         assert!(t.contains(m), "{m:?} not in {t}");
     }
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A result file as JSON: a .json file as it is, study.resolved.toml read as TOML (its keys as
+/// JSON pointers, e.g. `/limits/p_loss_max`).
+fn read_as_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap();
+    if path.extension().is_some_and(|e| e == "toml") {
+        toml::from_str(&text).unwrap()
+    } else {
+        serde_json::from_str(&text).unwrap()
+    }
 }
 
 /// The first JSON pointer where `a` and `b` differ, with both values.

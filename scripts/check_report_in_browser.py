@@ -9,6 +9,11 @@ Usage: scripts/check_report_in_browser.py DIR [--png OUT.png]
    is loaded with --dump-dom; the script records each figure's rendered width and height. Every
    figure must be shown at the page's content width (900-1100 px at a 1280 px window) with the
    aspect ratio of its SVG (within 2 %), and there must be as many figures as SVG files.
+3. No text of a figure runs off it, overlaps another text or covers a data mark (a vertex of
+   a line, a marker, a bar's corner).
+4. Front matter: the Study box, showing every numeric [limits] value of study.resolved.toml,
+   and the "Assumptions and limitations" section come before the first figure; the std
+   histogram draws the study's std limit, labelled.
 Exit 0 when every check passes, 1 otherwise (the reason on stderr). Needs only python3 and
 chromium (Debian package `chromium`).
 """
@@ -80,6 +85,115 @@ def png_pixels(path):
     return w, h, bpp, rows
 
 
+# Run in the loaded page: each figure's size; each text of a figure that runs off it, overlaps
+# another text or covers a data mark (a vertex of a line or polygon, a marker's centre, a bar's
+# corner; the light grid and the white canvas are not data); and the front matter's order
+# (Study box, Assumptions section, first figure) with the Study box's text.
+PROBE = r"""
+window.addEventListener('load', function () {
+  var sizes = [], overlaps = [];
+  document.querySelectorAll('figure svg').forEach(function (s) {
+    var r = s.getBoundingClientRect(), v = s.viewBox.baseVal, id = s.parentNode.id;
+    sizes.push([id, r.width, r.height, v.width, v.height].join(':'));
+    var boxes = [];
+    s.querySelectorAll('text').forEach(function (t) {
+      var b = t.getBoundingClientRect();
+      if (b.width > 0 && t.textContent.trim()) boxes.push([b, t.textContent.trim()]);
+    });
+    boxes.forEach(function (b) {
+      if (b[0].left < r.left - 1 || b[0].right > r.right + 1 || b[0].top < r.top - 1 ||
+          b[0].bottom > r.bottom + 1) overlaps.push(id + ': "' + b[1] + '" runs off the figure');
+    });
+    var inside = function (b, x, y) {
+      return x > b.left + 1 && x < b.right - 1 && y > b.top + 1 && y < b.bottom - 1;
+    };
+    for (var i = 0; i < boxes.length; i++) for (var j = i + 1; j < boxes.length; j++) {
+      var a = boxes[i][0], c = boxes[j][0];
+      var w = Math.min(a.right, c.right) - Math.max(a.left, c.left);
+      var h = Math.min(a.bottom, c.bottom) - Math.max(a.top, c.top);
+      if (w > 2 && h > 2) overlaps.push(id + ': "' + boxes[i][1] + '" on "' + boxes[j][1] + '"');
+    }
+    var marks = [];
+    s.querySelectorAll('polyline, polygon, circle, rect, line').forEach(function (e) {
+      var col = (e.getAttribute('stroke') || '') + (e.getAttribute('fill') || '');
+      if (/E6E6E6|FFFFFF/i.test(col)) return;
+      var m = e.getScreenCTM(), pts = [];
+      if (e.points) for (var k = 0; k < e.points.numberOfItems; k++) {
+        var p = e.points.getItem(k); pts.push([p.x, p.y]);
+      } else if (e.tagName == 'circle') pts.push([e.cx.baseVal.value, e.cy.baseVal.value]);
+      else if (e.tagName == 'rect') {
+        var x = e.x.baseVal.value, y = e.y.baseVal.value;
+        var w = e.width.baseVal.value, h = e.height.baseVal.value;
+        pts.push([x, y], [x + w, y], [x, y + h], [x + w, y + h]);
+      } else pts.push([e.x1.baseVal.value, e.y1.baseVal.value], [e.x2.baseVal.value, e.y2.baseVal.value]);
+      pts.forEach(function (p) { marks.push([m.a * p[0] + m.c * p[1] + m.e, m.b * p[0] + m.d * p[1] + m.f]); });
+    });
+    boxes.forEach(function (b) {
+      var hit = marks.filter(function (p) { return inside(b[0], p[0], p[1]); }).length;
+      if (hit) overlaps.push(id + ': "' + b[1] + '" covers ' + hit + ' data point(s)');
+    });
+  });
+  var top = function (sel) {
+    var e = document.querySelector(sel);
+    return e ? e.getBoundingClientRect().top + window.scrollY : -1;
+  };
+  var study = document.querySelector('section.study');
+  var svgStd = document.querySelector('figure#histogram_std svg');
+  document.body.setAttribute('data-sizes', sizes.join(';'));
+  document.body.setAttribute('data-overlaps', overlaps.join(' ;; ').replace(/"/g, "'"));
+  document.body.setAttribute('data-order', [top('section.study'), top('#assumptions'), top('figure')].join(':'));
+  document.body.setAttribute('data-study', study ? study.innerText.replace(/\s+/g, ' ') : '');
+  document.body.setAttribute('data-std-limit', svgStd ? svgStd.textContent.replace(/\s+/g, ' ') : '');
+});
+"""
+
+
+def study_limits(d):
+    """The [limits] keys of DIR/study.resolved.toml that hold numbers: key -> value."""
+    import tomllib
+    path = os.path.join(d, "study.resolved.toml")
+    if not os.path.isfile(path):
+        return None
+    with open(path, "rb") as f:
+        limits = tomllib.load(f).get("limits", {})
+    return {k: v for k, v in limits.items() if isinstance(v, (int, float))}
+
+
+def attr(dom, name):
+    m = re.search(name + r'="([^"]*)"', dom)
+    return m.group(1) if m else None
+
+
+def front_matter(d, dom, fails):
+    """The Study box (with every numeric [limits] value) and the Assumptions section come before
+    the first figure; the std histogram names the std limit where the study has one."""
+    order = [float(v) for v in (attr(dom, "data-order") or "-1:-1:-1").split(":")]
+    study, assumptions, figure = order
+    print(f"front matter: Study box at {study:.0f} px, Assumptions at {assumptions:.0f} px, "
+          f"first figure at {figure:.0f} px")
+    if study < 0 or assumptions < 0:
+        fails.append("no Study box or no Assumptions section")
+    elif figure >= 0 and not (study < figure and assumptions < figure):
+        fails.append("the Study box or the Assumptions section comes after the first figure")
+    limits = study_limits(d)
+    if limits is None:
+        return
+    text = attr(dom, "data-study") or ""
+    for k, v in limits.items():
+        shown = f"limits.{k} {v:g}"
+        if shown not in text:
+            fails.append(f"the Study box does not show {shown}")
+    print(f"Study box shows {len(limits)} limits: "
+          + ", ".join(f"{k} = {v:g}" for k, v in limits.items()))
+    std = attr(dom, "data-std-limit")
+    if std and ("std_max_ratio" in limits or "std_max_n" in limits):
+        if "samples; std limit" not in std:
+            fails.append("histogram_std does not draw the std limit")
+        else:
+            first = std[std.index("samples; std limit") + 9:]
+            print("histogram_std draws the std limit: " + first[:first.find(" N", first.find("=")) + 2])
+
+
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
@@ -114,11 +228,7 @@ def main():
 
         probe = os.path.join(tmp, "probe.html")
         html = open(page, encoding="utf-8").read()
-        script = ("<script>window.addEventListener('load',function(){var o=[];"
-                  "document.querySelectorAll('figure svg').forEach(function(s){"
-                  "var r=s.getBoundingClientRect();var v=s.viewBox.baseVal;"
-                  "o.push([s.parentNode.id,r.width,r.height,v.width,v.height].join(':'));});"
-                  "document.body.setAttribute('data-sizes',o.join(';'));});</script>")
+        script = "<script>" + PROBE + "</script>"
         open(probe, "w", encoding="utf-8").write(html.replace("</body>", script + "</body>"))
         r = run(["--window-size=1280,2400", "--virtual-time-budget=5000", "--dump-dom",
                  "file://" + probe])
@@ -128,6 +238,12 @@ def main():
         sizes = [s.split(":") for s in m.group(1).split(";") if s]
         if len(sizes) != len(svgs):
             fails.append(f"{len(sizes)} figures on the page, {len(svgs)} SVG files in {d}")
+        overlaps = [o for o in (attr(r.stdout, "data-overlaps") or "").split(" ;; ") if o]
+        for o in overlaps:
+            print("overlap:", o)
+            fails.append(f"text overlapping or cut off in {o.split(':')[0]}")
+        print(f"overlap of text with text or data: {len(overlaps)}")
+        front_matter(d, r.stdout, fails)
         for fid, rw, rh, vw, vh in sizes:
             rw, rh, vw, vh = map(float, (rw, rh, vw, vh))
             ok_w = 900 <= rw <= 1100

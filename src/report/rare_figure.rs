@@ -51,7 +51,7 @@ pub fn rare_events(
         ];
         if let Some(p) = p_loss_max {
             keys.push((
-                format!("admissible p_loss_max = {p}"),
+                format!("p_loss_max = {p}"),
                 Key::Dashed(LIMIT_GREY),
             ));
         }

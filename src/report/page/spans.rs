@@ -118,8 +118,14 @@ const LINES: [(usize, &str, &str, &str, &str, &str); 2] = [
 /// What the marked point is: the argmin optimum only where a refinement ran and found it;
 /// otherwise the best grid point, and why it was not refined.
 fn best_label(b: &BestReport) -> &'static str {
-    match (b.evaluations, b.source) {
-        (0, _) if b.at_grid_edge => "best grid point (end of range: not refined)",
+    label_of(b.evaluations, b.source, b.at_grid_edge)
+}
+
+/// [`best_label`] of a refinement of `evaluations` whose best point is from `source`, the best
+/// grid point at an end of its grid line or not.
+fn label_of(evaluations: usize, source: Source, at_grid_edge: bool) -> &'static str {
+    match (evaluations, source) {
+        (0, _) if at_grid_edge => "best grid point (end of range: not refined)",
         (0, _) => "best grid point (not refined)",
         (_, Source::Refinement) => "optimum (argmin)",
         (_, Source::Grid) => "best grid point (the refinement found none better)",
@@ -190,4 +196,21 @@ pub(super) fn figures(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), Repo
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_refined_point_is_called_the_optimum() {
+        assert_eq!(
+            label_of(0, Source::Grid, true),
+            "best grid point (end of range: not refined)"
+        );
+        assert_eq!(label_of(0, Source::Grid, false), "best grid point (not refined)");
+        assert_eq!(label_of(6, Source::Refinement, false), "optimum (argmin)");
+        assert!(label_of(6, Source::Grid, false).starts_with("best grid point"));
+        assert_eq!(capitalised("best grid point"), "Best grid point");
+    }
 }

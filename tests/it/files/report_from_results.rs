@@ -389,6 +389,42 @@ fn read_as_json(path: &Path) -> serde_json::Value {
     }
 }
 
+/// Source: issue 21, "Report front matter" (`p_loss_max` on the rare-event figure).
+/// Setup: `montecarlo --rare-events` of the paper study (100 samples at σ = 8 and 12 mm).
+/// Goal: p_loss_rare.svg names `p_loss_max = 0.01` in its legend and draws it as a dashed dark
+/// grey line across the plot.
+#[test]
+fn rare_figure_draws_p_loss_max() {
+    let d = tmpdir("report-rare");
+    let out = d.join("out");
+    let args = [
+        "-q",
+        "montecarlo",
+        PAPER_STUDY,
+        "--samples",
+        "100",
+        "--sigma-mm",
+        "8,12",
+        "--rare-events",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (c, _, e) = run(&args);
+    assert_eq!(c, 0, "{e}");
+    let svg = std::fs::read_to_string(out.join("p_loss_rare.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    assert!(texts(&doc).contains("p_loss_max = 0.01"), "{}", texts(&doc));
+    // the legend key (3 dashes) and the line across the plot (more dashes, below the legend)
+    let dashes = doc
+        .descendants()
+        .filter(|n| n.attribute("stroke") == Some("#404040"))
+        .filter_map(|n| n.attribute("points")?.split([',', ' ']).nth(1)?.parse().ok())
+        .filter(|&y: &f64| y > 70.0)
+        .count();
+    assert!(dashes > 10, "{dashes} dashes of the p_loss_max line");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
 /// The first JSON pointer where `a` and `b` differ, with both values.
 fn first_difference(a: &serde_json::Value, b: &serde_json::Value, at: &str) -> Option<String> {
     use serde_json::Value::{Array, Object};

@@ -5,8 +5,8 @@
 use plotters::prelude::*;
 
 use super::style::{
-    BEYOND_FILL, Key, LIMIT_GREY, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err, legend_strip,
-    range, shade_x, sigma_colour, sigma_colour_index, vline,
+    BEYOND_FILL, Key, LIMIT_GREY, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err,
+    legend_strip, range, shade_x, sigma_colour, sigma_colour_index, vline,
 };
 
 /// Plot-area width in pixels used for decimation (the canvas less the axis label area).

@@ -5,7 +5,9 @@
 
 use plotters::prelude::*;
 
-use super::style::{Key, LIMIT_GREY, NOMINAL_RED, X_TICKS, canvas, err, legend_strip, tick_formatter};
+use super::style::{
+    Key, LIMIT_GREY, NOMINAL_RED, X_TICKS, canvas, err, legend_strip, tick_formatter,
+};
 
 /// One σ of the figure.
 pub struct RarePoint {
@@ -50,10 +52,7 @@ pub fn rare_events(
             ),
         ];
         if let Some(p) = p_loss_max {
-            keys.push((
-                format!("p_loss_max = {p}"),
-                Key::Dashed(LIMIT_GREY),
-            ));
+            keys.push((format!("p_loss_max = {p}"), Key::Dashed(LIMIT_GREY)));
         }
         let area = legend_strip(&rest, &keys)?;
         let x0 = pts.first().map_or(0.0, |p| p.sigma_mm);

@@ -142,12 +142,18 @@ pub(crate) fn legend_strip<'b>(
 /// step; 0.5 and 1.0 for a step of 0.5).
 pub(crate) fn tick_formatter(range: (f64, f64), n: usize) -> impl Fn(&f64) -> String {
     let ticks = RangedCoordf64::from(range.0..range.1).key_points(n);
-    let step = ticks.windows(2).map(|w| w[1] - w[0]).fold(f64::NAN, f64::min);
+    let step = ticks
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(f64::NAN, f64::min);
     let decimals = step_decimals(step);
     move |v: &f64| {
         let t = format!("{v:.decimals$}");
         // no "-0" for a tick at zero that round-off put just below it
-        if t.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        if t.trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
             t.trim_start_matches('-').to_string()
         } else {
             t
@@ -279,7 +285,10 @@ mod tests {
     #[test]
     fn ticks_of_a_whole_step_have_no_decimals() {
         let f = tick_formatter((0.0, 362.0), 10);
-        assert_eq!((f(&100.0), f(&0.0), f(&-0.0)), ("100".into(), "0".into(), "0".into()));
+        assert_eq!(
+            (f(&100.0), f(&0.0), f(&-0.0)),
+            ("100".into(), "0".into(), "0".into())
+        );
         // a step of 0.5 keeps one decimal on every tick
         let f = tick_formatter((0.0, 4.2), 10);
         assert_eq!((f(&0.5), f(&1.0)), ("0.5".into(), "1.0".into()));

@@ -1,8 +1,8 @@
 //! The report page of a results folder: its sections and figures, from the typed results
 //! alone (no physics, no files). One module per kind of result.
 
-mod montecarlo;
 mod limitations;
+mod montecarlo;
 mod section;
 mod spans;
 mod study_box;

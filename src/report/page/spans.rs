@@ -4,10 +4,10 @@
 use std::fmt::Write as _;
 
 use super::ReportError;
+use crate::layout::Source;
 use crate::report::figures;
 use crate::report::html::{Figure, esc, exact_cell, num_cell, num_span};
 use crate::report::inputs::InputError;
-use crate::layout::Source;
 use crate::results::spans::{BestReport, LayoutReport, SpansReport};
 
 const SRC: &str = "spans.json";
@@ -185,10 +185,9 @@ pub(super) fn figures(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), Repo
         // a figure that cannot be drawn is reported as the results folder's, as it always was
         let label = s.best.as_ref().map_or("", best_label);
         let title = title.replace("{}", &at.to_string());
-        let svg = figures::span_study(x_desc, &pts, b, label, &title)
-            .map_err(|e| {
-                InputError::new(file.as_ref(), format!("figure could not be drawn: {e}"))
-            })?;
+        let svg = figures::span_study(x_desc, &pts, b, label, &title).map_err(|e| {
+            InputError::new(file.as_ref(), format!("figure could not be drawn: {e}"))
+        })?;
         out.push(Figure {
             file: file.into(),
             svg,
@@ -208,7 +207,10 @@ mod tests {
             label_of(0, Source::Grid, true),
             "best grid point (end of range: not refined)"
         );
-        assert_eq!(label_of(0, Source::Grid, false), "best grid point (not refined)");
+        assert_eq!(
+            label_of(0, Source::Grid, false),
+            "best grid point (not refined)"
+        );
         assert_eq!(label_of(6, Source::Refinement, false), "optimum (argmin)");
         assert!(label_of(6, Source::Grid, false).starts_with("best grid point"));
         assert_eq!(capitalised("best grid point"), "Best grid point");

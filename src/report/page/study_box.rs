@@ -122,7 +122,10 @@ fn section_text(s: &Study) -> String {
         .unwrap_or_default();
     format!(
         "{layout}{length}; support stiffness {} N/m; the two end supports {} mm higher",
-        val("/section/support_stiffness_n_per_m", c.support_stiffness_n_per_m),
+        val(
+            "/section/support_stiffness_n_per_m",
+            c.support_stiffness_n_per_m
+        ),
         val("/section/end_height_offset_mm", c.end_height_offset_mm),
     )
 }
@@ -135,15 +138,9 @@ fn window_text(s: &Study) -> String {
             val("/window/start_m", a),
             val("/window/end_m", b)
         ),
-        _ => format!(
-            "the central {} spans",
-            val("/window/spans", w.spans as f64)
-        ),
+        _ => format!("the central {} spans", val("/window/spans", w.spans as f64)),
     };
-    let at = match (
-        derived(s, "window_start_m"),
-        derived(s, "window_end_m"),
-    ) {
+    let at = match (derived(s, "window_start_m"), derived(s, "window_end_m")) {
         (Some(a), Some(b)) if w.start_m.is_none() => format!(", {a}–{b} m"),
         _ => String::new(),
     };
@@ -349,10 +346,9 @@ fn limits_table(s: &Study, h: &mut String) {
                 "<td class=\"num\" data-src=\"{SRC}\" data-key=\"/limits/{}\">{v}</td>",
                 l.key
             ),
-            None if l.key == "indicators" => format!(
-                "<td><code>{}</code></td>",
-                esc(&word(&s.limits.indicators))
-            ),
+            None if l.key == "indicators" => {
+                format!("<td><code>{}</code></td>", esc(&word(&s.limits.indicators)))
+            }
             None => "<td>–</td>".into(),
         };
         let _ = writeln!(

@@ -269,7 +269,10 @@ fn front_matter(out: &Path, html: &str) {
     let study = html.find("<section class=\"study\"").expect("no Study box");
     let first_figure = html.find("<figure").expect("no figure");
     let end = study + html[study..].find("</section>").unwrap();
-    assert!(end < first_figure, "the Study box ends after the first figure");
+    assert!(
+        end < first_figure,
+        "the Study box ends after the first figure"
+    );
     let what = &html[study..end];
     for (key, value) in [
         ("std_max_ratio", "0.3"),
@@ -277,17 +280,17 @@ fn front_matter(out: &Path, html: &str) {
         ("p_loss_max", "0.01"),
     ] {
         let cell = format!("data-key=\"/limits/{key}\">{value}<");
-        assert!(what.contains(&cell), "the Study box lacks limits.{key} = {value}");
+        assert!(
+            what.contains(&cell),
+            "the Study box lacks limits.{key} = {value}"
+        );
     }
     let assumptions = html
         .find("<h2 id=\"assumptions\">Assumptions and limitations</h2>")
         .expect("no Assumptions section");
     assert!(assumptions < first_figure);
-    let docs = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/limitations.md"
-    ))
-    .unwrap();
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/limitations.md"))
+        .unwrap();
     let heads: Vec<&str> = docs
         .lines()
         .filter_map(|l| l.strip_prefix("- **")?.split("**").next())
@@ -309,7 +312,13 @@ fn front_matter(out: &Path, html: &str) {
     let lines = doc
         .descendants()
         .filter(|n| n.attribute("stroke") == Some("#404040"))
-        .filter_map(|n| n.attribute("points")?.split([',', ' ']).nth(1)?.parse().ok())
+        .filter_map(|n| {
+            n.attribute("points")?
+                .split([',', ' '])
+                .nth(1)?
+                .parse()
+                .ok()
+        })
         .filter(|&y: &f64| y > 70.0)
         .count();
     assert_eq!(lines, 4, "std limit lines");
@@ -418,7 +427,13 @@ fn rare_figure_draws_p_loss_max() {
     let dashes = doc
         .descendants()
         .filter(|n| n.attribute("stroke") == Some("#404040"))
-        .filter_map(|n| n.attribute("points")?.split([',', ' ']).nth(1)?.parse().ok())
+        .filter_map(|n| {
+            n.attribute("points")?
+                .split([',', ' '])
+                .nth(1)?
+                .parse()
+                .ok()
+        })
         .filter(|&y: &f64| y > 70.0)
         .count();
     assert!(dashes > 10, "{dashes} dashes of the p_loss_max line");

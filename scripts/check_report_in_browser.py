@@ -13,7 +13,7 @@ Usage: scripts/check_report_in_browser.py DIR [--png OUT.png]
    a line, a marker, a bar's corner).
 4. Front matter: the Study box, showing every numeric [limits] value of study.resolved.toml,
    and the "Assumptions and limitations" section come before the first figure; the std
-   histogram draws the study's std limit, labelled.
+   histogram draws the study's std limit on the raw force, labelled.
 Exit 0 when every check passes, 1 otherwise (the reason on stderr). Needs only python3 and
 chromium (Debian package `chromium`).
 """
@@ -149,14 +149,13 @@ window.addEventListener('load', function () {
 
 
 def study_limits(d):
-    """The [limits] keys of DIR/study.resolved.toml that hold numbers: key -> value."""
+    """The [limits] table of DIR/study.resolved.toml (None without the file)."""
     import tomllib
     path = os.path.join(d, "study.resolved.toml")
     if not os.path.isfile(path):
         return None
     with open(path, "rb") as f:
-        limits = tomllib.load(f).get("limits", {})
-    return {k: v for k, v in limits.items() if isinstance(v, (int, float))}
+        return tomllib.load(f).get("limits", {})
 
 
 def attr(dom, name):
@@ -175,9 +174,10 @@ def front_matter(d, dom, fails):
         fails.append("no Study box or no Assumptions section")
     elif figure >= 0 and not (study < figure and assumptions < figure):
         fails.append("the Study box or the Assumptions section comes after the first figure")
-    limits = study_limits(d)
-    if limits is None:
+    table = study_limits(d)
+    if table is None:
         return
+    limits = {k: v for k, v in table.items() if isinstance(v, (int, float))}
     text = attr(dom, "data-study") or ""
     for k, v in limits.items():
         shown = f"limits.{k} {v:g}"
@@ -186,7 +186,9 @@ def front_matter(d, dom, fails):
     print(f"Study box shows {len(limits)} limits: "
           + ", ".join(f"{k} = {v:g}" for k, v in limits.items()))
     std = attr(dom, "data-std-limit")
-    if std and ("std_max_ratio" in limits or "std_max_n" in limits):
+    # a limit on the filtered std is not drawn on the raw std histogram
+    raw = table.get("indicators", "raw") == "raw"
+    if std and raw and ("std_max_ratio" in limits or "std_max_n" in limits):
         if "samples; std limit" not in std:
             fails.append("histogram_std does not draw the std limit")
         else:

@@ -5,8 +5,8 @@
 use plotters::prelude::*;
 
 use super::style::{
-    BEYOND_FILL, Key, LIMIT_GREY, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, canvas, decimate, err,
-    legend_strip, range, shade_x, sigma_colour, sigma_colour_index, vline,
+    BEYOND_FILL, Key, LIMIT_GREY, NOMINAL_RED, WIDTH, WINDOW_FILL, axes, axes_with_y_ticks, canvas,
+    decimate, err, legend_strip, range, shade_x, sigma_colour, sigma_colour_index, vline,
 };
 
 /// Plot-area width in pixels used for decimation (the canvas less the axis label area).
@@ -266,13 +266,14 @@ pub fn histograms(
                 Some((_, words)) => format!("σ = {s} mm, {} samples; {words}", v.len()),
                 None => format!("σ = {s} mm, {} samples", v.len()),
             };
-            let mut chart = axes(
+            // a panel's plot is about 70 px high: 4 ticks keep its labels apart
+            let mut chart = axes_with_y_ticks(
                 a,
                 Some(&label),
                 (xlo, xhi),
                 (0.0, top),
-                &x_desc,
-                "fraction [-]",
+                (&x_desc, "fraction [-]"),
+                4,
             )?;
             let colour = sigma_colour(sigma_colour_index(i, *s));
             chart

@@ -87,54 +87,71 @@ pub(crate) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Draws the legend strip at the top of `area` and returns the area below it.
+/// Draws the legend strip at the top of `area` and returns the area below it: the entries side
+/// by side from the left, in a smaller font where they would not fit in one row, and in as many
+/// rows as they need where they do not fit in the smaller font either.
 pub(crate) fn legend_strip<'b>(
     area: &Area<'b>,
     entries: &[(String, Key)],
 ) -> Result<Area<'b>, String> {
-    let (top, rest) = area.split_vertically(LEGEND_H);
-    // entries side by side from the left; a smaller font where they would not fit
     let chars: usize = entries.iter().map(|(l, _)| l.chars().count()).sum();
     let (font, per_char, gap) = if 80 + chars * 9 + entries.len() * 56 <= WIDTH as usize {
         (17, 9, 56)
     } else {
         (14, 7, 46)
     };
-    let mut x = 80i32;
-    let y = (LEGEND_H / 2) as i32;
-    for (label, key) in entries {
-        match key {
-            Key::Line(c, w) => top
-                .draw(&PathElement::new(
-                    vec![(x, y), (x + 28, y)],
-                    c.stroke_width(*w),
-                ))
-                .map_err(err)?,
-            Key::Dashed(c) => {
-                for k in 0..3 {
-                    top.draw(&PathElement::new(
-                        vec![(x + 11 * k, y), (x + 11 * k + 6, y)],
-                        c.stroke_width(2),
-                    ))
-                    .map_err(err)?;
-                }
-            }
-            Key::Box(c) => top
-                .draw(&Rectangle::new([(x, y - 7), (x + 28, y + 7)], c.filled()))
-                .map_err(err)?,
-            Key::Marker(c) => top
-                .draw(&TriangleMarker::new((x + 14, y), 6, c.filled()))
-                .map_err(err)?,
+    // (x, row) of each entry
+    let mut at = Vec::with_capacity(entries.len());
+    let (mut x, mut row) = (80i32, 0i32);
+    for (label, _) in entries {
+        let w = (per_char * label.chars().count() + 34) as i32;
+        if x > 80 && x + w > WIDTH as i32 - 8 {
+            (x, row) = (80, row + 1);
         }
+        at.push((x, row));
+        x += w - 34 + gap as i32;
+    }
+    let rows = at.last().map_or(1, |a| a.1 + 1) as u32;
+    let (top, rest) = area.split_vertically(LEGEND_H * rows);
+    for ((label, key), &(x, row)) in entries.iter().zip(&at) {
+        let y = (LEGEND_H / 2) as i32 + row * LEGEND_H as i32;
+        legend_key(&top, key, x, y)?;
         top.draw(&Text::new(
             label.clone(),
             (x + 34, y - font / 2),
             ("sans-serif", font).into_font().color(&BLACK),
         ))
         .map_err(err)?;
-        x += (per_char * label.chars().count() + gap) as i32;
     }
     Ok(rest)
+}
+
+/// The key of one legend entry, 28 px wide from `x`, centred on `y`.
+fn legend_key(top: &Area, key: &Key, x: i32, y: i32) -> Result<(), String> {
+    match key {
+        Key::Line(c, w) => top
+            .draw(&PathElement::new(
+                vec![(x, y), (x + 28, y)],
+                c.stroke_width(*w),
+            ))
+            .map_err(err),
+        Key::Dashed(c) => {
+            for k in 0..3 {
+                top.draw(&PathElement::new(
+                    vec![(x + 11 * k, y), (x + 11 * k + 6, y)],
+                    c.stroke_width(2),
+                ))
+                .map_err(err)?;
+            }
+            Ok(())
+        }
+        Key::Box(c) => top
+            .draw(&Rectangle::new([(x, y - 7), (x + 28, y + 7)], c.filled()))
+            .map_err(err),
+        Key::Marker(c) => top
+            .draw(&TriangleMarker::new((x + 14, y), 6, c.filled()))
+            .map_err(err),
+    }
 }
 
 /// Labels on an axis of at most `n` ticks over `range`: as many decimals as plotters' tick
@@ -183,6 +200,19 @@ pub(crate) fn axes<'a, 'b>(
     x_desc: &str,
     y_desc: &str,
 ) -> Result<Chart<'a, 'b>, String> {
+    axes_with_y_ticks(area, title, x, y, (x_desc, y_desc), Y_TICKS)
+}
+
+/// [`axes`] with at most `y_ticks` ticks on the y axis (fewer for a short panel, so that its
+/// labels do not run into each other).
+pub(crate) fn axes_with_y_ticks<'a, 'b>(
+    area: &'a Area<'b>,
+    title: Option<&str>,
+    x: (f64, f64),
+    y: (f64, f64),
+    (x_desc, y_desc): (&str, &str),
+    y_ticks: usize,
+) -> Result<Chart<'a, 'b>, String> {
     let mut b = ChartBuilder::on(area);
     if let Some(t) = title {
         b.caption(t, ("sans-serif", 22));
@@ -193,14 +223,14 @@ pub(crate) fn axes<'a, 'b>(
         .y_label_area_size(72)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(err)?;
-    let (x_tick, y_tick) = (tick_formatter(x, X_TICKS), tick_formatter(y, Y_TICKS));
+    let (x_tick, y_tick) = (tick_formatter(x, X_TICKS), tick_formatter(y, y_ticks));
     // a light major grid only: no minor lines
     chart
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .bold_line_style(RGBColor(230, 230, 230))
         .x_labels(X_TICKS)
-        .y_labels(Y_TICKS)
+        .y_labels(y_ticks)
         .x_label_formatter(&x_tick)
         .y_label_formatter(&y_tick)
         .x_desc(x_desc)

@@ -83,38 +83,43 @@ fn cases(t: &Table) -> Result<Vec<Case>, InputError> {
     Ok(cases)
 }
 
-/// The study's std limit on each σ panel of the std histogram: the absolute `std_max_n`, or
-/// `std_max_ratio` × the mean over the panel's samples of their window mean force (raw or
-/// filtered, as the limits judge). None without a std limit.
+/// The study's std limit on each σ panel of the (raw) std histogram: the absolute `std_max_n`,
+/// or `std_max_ratio` × the mean over the panel's samples of their raw window mean force. None
+/// without a std limit, and for limits on the filtered force (not the quantity drawn).
 fn std_limit(l: &LimitSettings, cases: &[Case]) -> Option<PanelLimit> {
-    let (key, on) = match l.indicators {
-        JudgedIndicators::Raw => (3, ""),
-        JudgedIndicators::Filtered => (4, "filtered "),
-    };
-    let panels = if let Some(r) = l.std_max_ratio {
+    if l.indicators == JudgedIndicators::Filtered {
+        return None;
+    }
+    let (panels, which) = if let Some(r) = l.std_max_ratio {
         let at = |c: &Case| {
-            let m = &c.per[key];
+            let m = &c.per[3];
             let mean = m.iter().sum::<f64>() / m.len().max(1) as f64;
-            (
-                r * mean,
-                format!("{on}std limit {r} × mean {mean:.2} N = {:.2} N", r * mean),
-            )
+            let words = format!("std limit {r} × mean {mean:.2} N = {:.2} N", r * mean);
+            (r * mean, words)
         };
-        cases.iter().map(at).collect()
+        (cases.iter().map(at).collect(), "std_max_ratio")
     } else {
         let n = l.std_max_n?;
-        let words = format!("{on}std limit {n} N");
-        cases.iter().map(|_| (n, words.clone())).collect()
-    };
-    let which = if l.std_max_ratio.is_some() {
-        "std_max_ratio"
-    } else {
-        "std_max_n"
+        let words = format!("std limit {n} N");
+        (
+            cases.iter().map(|_| (n, words.clone())).collect(),
+            "std_max_n",
+        )
     };
     Some(PanelLimit {
-        legend: format!("{on}std limit (limits.{which})"),
+        legend: format!("std limit (limits.{which})"),
         panels,
     })
+}
+
+/// Why the std histogram draws no std limit although the study has one: None where it draws it
+/// or there is none.
+fn undrawn_std_limit(l: &LimitSettings) -> Option<&'static str> {
+    let has = l.std_max_ratio.is_some() || l.std_max_n.is_some();
+    (has && l.indicators == JudgedIndicators::Filtered).then_some(
+        "; the study's std limit judges the filtered force's std, which this figure does not \
+         show, so it is not drawn",
+    )
 }
 
 /// The histograms of the window max, min and std per σ (the std with the study's std limit
@@ -147,12 +152,14 @@ pub(super) fn figures(
         let limit = std_limit.as_ref().filter(|_| q == "std");
         let svg = figures::histograms(q, "N", &per, nominal, limit, &format!("{title} per σ"))
             .map_err(fig_err(&file))?;
-        let limit_words = if limit.is_some() {
-            "; the solid dark grey line is the study's std limit, set as each panel's title says \
-             (a ratio limit applies to each section's own mean force: the line is at the ratio × \
-             the panel's average of it)"
-        } else {
-            ""
+        let limit_words = match (q, limit) {
+            (_, Some(_)) => {
+                "; the solid dark grey line is the study's std limit, set as each panel's title \
+                 says (a ratio limit applies to each section's own mean force: the line is at \
+                 the ratio × the panel's average of it)"
+            }
+            ("std", None) => limits.and_then(undrawn_std_limit).unwrap_or(""),
+            _ => "",
         };
         out.push(Figure {
             file,

@@ -13,7 +13,7 @@ const SRC: &str = "study.resolved.toml";
 
 /// `v` of study.resolved.toml's `key` (a JSON pointer, e.g. `/run/speed_kmh`) in a sentence,
 /// at full precision.
-fn val(key: &str, v: f64) -> String {
+fn val(key: &str, v: impl std::fmt::Display) -> String {
     format!("<span data-src=\"{SRC}\" data-key=\"{key}\">{v}</span>")
 }
 
@@ -38,8 +38,12 @@ fn word<T: serde::Serialize>(v: &T) -> String {
 /// A number of the study's `[derived]` table, in a sentence.
 fn derived(s: &Study, name: &str) -> Option<String> {
     let v = s.derived.as_ref()?.get(name)?;
-    let x = v.as_float().or_else(|| v.as_integer().map(|i| i as f64))?;
-    Some(val(&format!("/derived/{name}"), x))
+    let key = format!("/derived/{name}");
+    match v {
+        toml::Value::Float(x) => Some(val(&key, x)),
+        toml::Value::Integer(i) => Some(val(&key, i)),
+        _ => None,
+    }
 }
 
 /// The box; without study.resolved.toml, a sentence that says so.
@@ -112,7 +116,7 @@ fn section_text(s: &Study) -> String {
         }
         None => format!(
             "{} supports; end spans {} m at each end, regular spans {} m",
-            val("/section/supports", c.supports as f64),
+            val("/section/supports", c.supports),
             vals("/section/end_spans_m", &c.end_spans_m),
             val("/section/regular_span_m", c.regular_span_m),
         ),
@@ -138,7 +142,7 @@ fn window_text(s: &Study) -> String {
             val("/window/start_m", a),
             val("/window/end_m", b)
         ),
-        _ => format!("the central {} spans", val("/window/spans", w.spans as f64)),
+        _ => format!("the central {} spans", val("/window/spans", w.spans)),
     };
     let at = match (derived(s, "window_start_m"), derived(s, "window_end_m")) {
         (Some(a), Some(b)) if w.start_m.is_none() => format!(", {a}–{b} m"),
@@ -182,8 +186,8 @@ fn errors_text(s: &Study) -> String {
 fn samples_text(s: &Study, r: &Results) -> String {
     let mut t = format!(
         "{} per σ (errors.samples), seed {}",
-        val("/errors/samples", s.errors.samples as f64),
-        val("/errors/seed", s.errors.seed as f64)
+        val("/errors/samples", s.errors.samples),
+        val("/errors/seed", s.errors.seed)
     );
     let json = |src: &str, key: &str, v: usize| {
         format!("<span data-src=\"{src}\" data-key=\"{key}\">{v}</span>")
@@ -290,9 +294,9 @@ fn limits(l: &LimitSettings, filter_hz: f64) -> Vec<Limit> {
                 l.p_loss_max
             ),
         ),
-        force_row("max_force_n", l.max_force_n, "reaches", "above"),
+        force_row("max_force_n", l.max_force_n, "max force reaches", "above"),
         prob_row("max_exceed_prob", l.max_exceed_prob, "max_force_n"),
-        force_row("min_force_n", l.min_force_n, "falls to", "below"),
+        force_row("min_force_n", l.min_force_n, "min force falls to", "below"),
         prob_row("min_exceed_prob", l.min_exceed_prob, "min_force_n"),
         row(
             "confidence",
@@ -319,7 +323,7 @@ fn force_row(key: &'static str, v: Option<f64>, verb: &str, side: &str) -> Limit
         key,
         value: v,
         meaning: v.map_or(format!("not set: no window force limit {side}"), |f| {
-            format!("a section fails when its window contact force {verb} {f} N")
+            format!("a section fails when its window {verb} {f} N")
         }),
     }
 }

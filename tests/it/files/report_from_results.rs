@@ -19,7 +19,7 @@ use ocrtol::results::tolerance::ToleranceFile;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::common::{PAPER_STUDY, run, tmpdir};
+use crate::common::{PAPER_STUDY, paper_study_with, run, tmpdir};
 
 /// Title and axis descriptions every figure must show.
 const EXPECTED: &[(&str, &[&str])] = &[
@@ -437,6 +437,52 @@ fn rare_figure_draws_p_loss_max() {
         .filter(|&y: &f64| y > 70.0)
         .count();
     assert!(dashes > 10, "{dashes} dashes of the p_loss_max line");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Source: issue 21, "Report front matter" (the std limit on the std histograms).
+/// Setup: `montecarlo` (50 samples at σ = 0 and 3.5 mm) of the paper study with its ratio limit
+/// replaced by `std_max_n = 12.0`, once on the raw and once on the filtered indicators.
+/// Goal: on the raw indicators each panel draws the absolute limit and says "std limit 12 N";
+/// on the filtered ones the raw std histogram draws no limit and its caption says why.
+#[test]
+fn std_histogram_draws_an_absolute_limit_only_on_the_raw_force() {
+    let d = tmpdir("report-std-limit");
+    for (tag, extra, drawn) in [
+        ("raw", "", true),
+        ("filtered", "\nindicators = \"filtered\"", false),
+    ] {
+        let to = format!("std_max_n = 12.0{extra}");
+        let study = paper_study_with(&d, &format!("{tag}.toml"), "std_max_ratio = 0.3", &to);
+        let out = d.join(tag);
+        let args = [
+            "-q",
+            "montecarlo",
+            study.to_str().unwrap(),
+            "--samples",
+            "50",
+            "--sigma-mm",
+            "0,3.5",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let (c, _, e) = run(&args);
+        assert_eq!(c, 0, "{tag}: {e}");
+        let svg = std::fs::read_to_string(out.join("histogram_std.svg")).unwrap();
+        let t = texts(&roxmltree::Document::parse(&svg).unwrap());
+        assert_eq!(
+            t.matches("samples; std limit 12 N").count(),
+            if drawn { 2 } else { 0 },
+            "{tag}: {t}"
+        );
+        assert_eq!(svg.contains("#404040"), drawn, "{tag}");
+        let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+        assert_eq!(
+            html.contains("judges the filtered force's std"),
+            !drawn,
+            "{tag}: caption"
+        );
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }
 

@@ -109,7 +109,7 @@ pub(crate) fn legend_strip<'b>(
             (x, row) = (80, row + 1);
         }
         at.push((x, row));
-        x += w - 34 + gap as i32;
+        x += w - 34 + gap;
     }
     let rows = at.last().map_or(1, |a| a.1 + 1) as u32;
     let (top, rest) = area.split_vertically(LEGEND_H * rows);

@@ -2,9 +2,11 @@
 //! alone (no physics, no files). One module per kind of result.
 
 mod design_chart;
+mod limitations;
 mod montecarlo;
 mod section;
 mod spans;
+mod study_box;
 mod tolerance;
 
 use std::path::Path;
@@ -36,10 +38,10 @@ fn fig_err(file: &str) -> impl Fn(String) -> ReportError + '_ {
     }
 }
 
-/// The page of `r`, the results of the folder `dir` (named on the page): the tolerance, Monte
-/// Carlo and span sections, then the figures.
+/// The page of `r`, the results of the folder `dir` (named on the page): the study box and the
+/// assumptions, the tolerance, Monte Carlo and span sections, then the figures.
 pub(crate) fn page(r: &Results, dir: &Path) -> Result<Page, ReportError> {
-    let mut sections = Vec::new();
+    let mut sections = vec![study_box::section(r), limitations::section()];
     if let Some(t) = &r.tol {
         sections.push(tolerance::section(&t.file));
     }
@@ -77,7 +79,7 @@ fn figures(r: &Results) -> Result<Vec<Figure>, ReportError> {
         figs.push(section::profiles(prof, ex, window_m)?);
     }
     if let Some(m) = &r.mc {
-        montecarlo::figures(m, &mut figs)?;
+        montecarlo::figures(m, r.study.as_ref().map(|s| &s.limits), &mut figs)?;
     }
     if let Some(t) = &r.tol
         && let Some(curves) = &t.curves

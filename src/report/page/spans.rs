@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 
 use super::ReportError;
+use crate::layout::Source;
 use crate::report::figures;
 use crate::report::html::{Figure, esc, exact_cell, num_cell, num_span};
 use crate::report::inputs::InputError;
@@ -75,7 +76,8 @@ fn optimum(b: &BestReport, h: &mut String) {
     };
     let _ = writeln!(
         h,
-        "<p>Optimum of {} over {}: {} = {} with σ* = {} mm.{edge} {}</p>",
+        "<p>{} ({}) over {}: {} = {} with σ* = {} mm.{edge} {}</p>",
+        capitalised(best_label(b)),
         esc(b.objective.as_str()),
         esc(&b.parameter),
         esc(&b.parameter),
@@ -99,7 +101,8 @@ const LINES: [(usize, &str, &str, &str, &str, &str); 2] = [
         "regular span length L [m]",
         "σ* and nominal window std against span length at {} km/h",
         "Top: the largest admissible σ of the support errors for each regular span length \
-         (higher is more tolerant), with the argmin optimum in red; bottom: the nominal \
+         (higher is more tolerant), with the best point in red (the legend says whether a \
+         refinement found it or it is the best grid point); bottom: the nominal \
          section's window std.",
     ),
     (
@@ -112,6 +115,29 @@ const LINES: [(usize, &str, &str, &str, &str, &str); 2] = [
          much installation tolerance a slower or faster service gives or costs.",
     ),
 ];
+
+/// What the marked point is: the argmin optimum only where a refinement ran and found it;
+/// otherwise the best grid point, and why it was not refined.
+fn best_label(b: &BestReport) -> &'static str {
+    label_of(b.evaluations, b.source, b.at_grid_edge)
+}
+
+/// [`best_label`] of a refinement of `evaluations` whose best point is from `source`, the best
+/// grid point at an end of its grid line or not.
+fn label_of(evaluations: usize, source: Source, at_grid_edge: bool) -> &'static str {
+    match (evaluations, source) {
+        (0, _) if at_grid_edge => "best grid point (end of range: not refined)",
+        (0, _) => "best grid point (not refined)",
+        (_, Source::Refinement) => "optimum (argmin)",
+        (_, Source::Grid) => "best grid point (the refinement found none better)",
+    }
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+}
 
 /// The most common value of `v` (the first of equally common ones).
 fn mode(v: &[f64]) -> Option<f64> {
@@ -159,10 +185,11 @@ pub(super) fn figures(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), Repo
             .filter(|b| b.0[fixed] == at && param.contains(keyword))
             .map(|b| (b.0[vary], b.1));
         // a figure that cannot be drawn is reported as the results folder's, as it always was
-        let svg = figures::span_study(x_desc, &pts, b, &title.replace("{}", &at.to_string()))
-            .map_err(|e| {
-                InputError::new(file.as_ref(), format!("figure could not be drawn: {e}"))
-            })?;
+        let label = s.best.as_ref().map_or("", best_label);
+        let title = title.replace("{}", &at.to_string());
+        let svg = figures::span_study(x_desc, &pts, b, label, &title).map_err(|e| {
+            InputError::new(file.as_ref(), format!("figure could not be drawn: {e}"))
+        })?;
         out.push(Figure {
             file: file.into(),
             svg,
@@ -170,4 +197,24 @@ pub(super) fn figures(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), Repo
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_refined_point_is_called_the_optimum() {
+        assert_eq!(
+            label_of(0, Source::Grid, true),
+            "best grid point (end of range: not refined)"
+        );
+        assert_eq!(
+            label_of(0, Source::Grid, false),
+            "best grid point (not refined)"
+        );
+        assert_eq!(label_of(6, Source::Refinement, false), "optimum (argmin)");
+        assert!(label_of(6, Source::Grid, false).starts_with("best grid point"));
+        assert_eq!(capitalised("best grid point"), "Best grid point");
+    }
 }

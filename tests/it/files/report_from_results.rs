@@ -5,7 +5,11 @@
 //! histograms contain the nominal value as a dashed red line; (b) every number of report.html's
 //! tables, found by its `data-src` file and `data-key` JSON pointer, equals the value in that
 //! file at the printed precision (half a unit of the last printed digit); (c) a folder with a
-//! missing or corrupt file → exit code 2 naming the file, and nothing written.
+//! missing or corrupt file → exit code 2 naming the file, and nothing written; (d) issue 21's
+//! front matter: the Study box, with the values of the paper study's three limits, comes before
+//! the first figure, the "Assumptions and limitations" section prints every item of
+//! docs/limitations.md, the std histogram draws the std limit in each panel with its label, and
+//! the ticks along the section (a whole step) do not end in ".0".
 
 use std::path::Path;
 
@@ -15,7 +19,7 @@ use ocrtol::results::tolerance::ToleranceFile;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::common::{PAPER_STUDY, run, tmpdir};
+use crate::common::{PAPER_STUDY, paper_study_with, run, tmpdir};
 
 /// Title and axis descriptions every figure must show.
 const EXPECTED: &[(&str, &[&str])] = &[
@@ -158,8 +162,7 @@ fn report_figures_numbers_and_bad_folders() {
         let rest = &piece[piece.find("data-key=\"").unwrap() + 10..];
         let key = &rest[..rest.find('"').unwrap()];
         let printed = &rest[rest.find('>').unwrap() + 1..rest.find('<').unwrap()];
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join(src)).unwrap()).unwrap();
+        let json = read_as_json(&out.join(src));
         let want = json
             .pointer(key)
             .and_then(|v| v.as_f64())
@@ -197,6 +200,8 @@ fn report_figures_numbers_and_bad_folders() {
     ] {
         assert!(!html.contains(f), "report.html contains {f:?}");
     }
+
+    front_matter(&out, &html);
 
     // (c) bad folders: a missing partner file, a corrupt JSON, an empty folder
     let bad = |name: &str, prepare: &dyn Fn(&std::path::Path), must: &str| {
@@ -258,6 +263,73 @@ fn report_figures_numbers_and_bad_folders() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
+/// (d) of [`report_figures_numbers_and_bad_folders`]: the front matter of the paper study's
+/// report in `out`, whose page is `html`.
+fn front_matter(out: &Path, html: &str) {
+    let study = html.find("<section class=\"study\"").expect("no Study box");
+    let first_figure = html.find("<figure").expect("no figure");
+    let end = study + html[study..].find("</section>").unwrap();
+    assert!(
+        end < first_figure,
+        "the Study box ends after the first figure"
+    );
+    let what = &html[study..end];
+    for (key, value) in [
+        ("std_max_ratio", "0.3"),
+        ("std_exceed_prob", "0.05"),
+        ("p_loss_max", "0.01"),
+    ] {
+        let cell = format!("data-key=\"/limits/{key}\">{value}<");
+        assert!(
+            what.contains(&cell),
+            "the Study box lacks limits.{key} = {value}"
+        );
+    }
+    let assumptions = html
+        .find("<h2 id=\"assumptions\">Assumptions and limitations</h2>")
+        .expect("no Assumptions section");
+    assert!(assumptions < first_figure);
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/limitations.md"))
+        .unwrap();
+    let heads: Vec<&str> = docs
+        .lines()
+        .filter_map(|l| l.strip_prefix("- **")?.split("**").next())
+        .collect();
+    assert!(heads.len() >= 6, "{heads:?}");
+    for h in heads {
+        assert!(
+            html.contains(&format!("<li><strong>{h}</strong>")),
+            "{h:?} of docs/limitations.md is not on the page"
+        );
+    }
+    // the std limit: a solid dark grey line in each of the 4 panels, labelled in each title
+    let svg = std::fs::read_to_string(out.join("histogram_std.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    let t = texts(&doc);
+    assert_eq!(t.matches("std limit 0.3 × mean").count(), 4, "{t}");
+    assert!(t.contains("std limit (limits.std_max_ratio)"), "{t}");
+    // below the title and legend strips (70 px), as the nominal lines above
+    let lines = doc
+        .descendants()
+        .filter(|n| n.attribute("stroke") == Some("#404040"))
+        .filter_map(|n| {
+            n.attribute("points")?
+                .split([',', ' '])
+                .nth(1)?
+                .parse()
+                .ok()
+        })
+        .filter(|&y: &f64| y > 70.0)
+        .count();
+    assert_eq!(lines, 4, "std limit lines");
+    // ticks of a whole step (x along the section: 0, 50, 100, … m) have no ".0"
+    for file in ["nominal_force.svg", "profiles.svg", "sensitivity.svg"] {
+        let svg = std::fs::read_to_string(out.join(file)).unwrap();
+        let t = texts(&roxmltree::Document::parse(&svg).unwrap());
+        assert!(t.contains("| 100 |") && !t.contains("100.0"), "{file}: {t}");
+    }
+}
+
 /// Source: issue 9, "Verification" (spans results).
 /// Setup: `ocrtol spans` on a two-layout study (7.5 and 8 m spans at 130 km/h, 400 samples, no
 /// optimisation) writes spans.json and calls the report.
@@ -311,6 +383,105 @@ fn span_report_numbers_and_figure() {
         "nominal std [N]",
     ] {
         assert!(t.contains(m), "{m:?} not in {t}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A result file as JSON: a .json file as it is, study.resolved.toml read as TOML (its keys as
+/// JSON pointers, e.g. `/limits/p_loss_max`).
+fn read_as_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap();
+    if path.extension().is_some_and(|e| e == "toml") {
+        toml::from_str(&text).unwrap()
+    } else {
+        serde_json::from_str(&text).unwrap()
+    }
+}
+
+/// Source: issue 21, "Report front matter" (`p_loss_max` on the rare-event figure).
+/// Setup: `montecarlo --rare-events` of the paper study (100 samples at σ = 8 and 12 mm).
+/// Goal: p_loss_rare.svg names `p_loss_max = 0.01` in its legend and draws it as a dashed dark
+/// grey line across the plot.
+#[test]
+fn rare_figure_draws_p_loss_max() {
+    let d = tmpdir("report-rare");
+    let out = d.join("out");
+    let args = [
+        "-q",
+        "montecarlo",
+        PAPER_STUDY,
+        "--samples",
+        "100",
+        "--sigma-mm",
+        "8,12",
+        "--rare-events",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let (c, _, e) = run(&args);
+    assert_eq!(c, 0, "{e}");
+    let svg = std::fs::read_to_string(out.join("p_loss_rare.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    assert!(texts(&doc).contains("p_loss_max = 0.01"), "{}", texts(&doc));
+    // the legend key (3 dashes) and the line across the plot (more dashes, below the legend)
+    let dashes = doc
+        .descendants()
+        .filter(|n| n.attribute("stroke") == Some("#404040"))
+        .filter_map(|n| {
+            n.attribute("points")?
+                .split([',', ' '])
+                .nth(1)?
+                .parse()
+                .ok()
+        })
+        .filter(|&y: &f64| y > 70.0)
+        .count();
+    assert!(dashes > 10, "{dashes} dashes of the p_loss_max line");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Source: issue 21, "Report front matter" (the std limit on the std histograms).
+/// Setup: `montecarlo` (50 samples at σ = 0 and 3.5 mm) of the paper study with its ratio limit
+/// replaced by `std_max_n = 12.0`, once on the raw and once on the filtered indicators.
+/// Goal: on the raw indicators each panel draws the absolute limit and says "std limit 12 N";
+/// on the filtered ones the raw std histogram draws no limit and its caption says why.
+#[test]
+fn std_histogram_draws_an_absolute_limit_only_on_the_raw_force() {
+    let d = tmpdir("report-std-limit");
+    for (tag, extra, drawn) in [
+        ("raw", "", true),
+        ("filtered", "\nindicators = \"filtered\"", false),
+    ] {
+        let to = format!("std_max_n = 12.0{extra}");
+        let study = paper_study_with(&d, &format!("{tag}.toml"), "std_max_ratio = 0.3", &to);
+        let out = d.join(tag);
+        let args = [
+            "-q",
+            "montecarlo",
+            study.to_str().unwrap(),
+            "--samples",
+            "50",
+            "--sigma-mm",
+            "0,3.5",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let (c, _, e) = run(&args);
+        assert_eq!(c, 0, "{tag}: {e}");
+        let svg = std::fs::read_to_string(out.join("histogram_std.svg")).unwrap();
+        let t = texts(&roxmltree::Document::parse(&svg).unwrap());
+        assert_eq!(
+            t.matches("samples; std limit 12 N").count(),
+            if drawn { 2 } else { 0 },
+            "{tag}: {t}"
+        );
+        assert_eq!(svg.contains("#404040"), drawn, "{tag}");
+        let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+        assert_eq!(
+            html.contains("judges the filtered force's std"),
+            !drawn,
+            "{tag}: caption"
+        );
     }
     std::fs::remove_dir_all(&d).unwrap();
 }

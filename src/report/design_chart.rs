@@ -7,6 +7,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, Key, NOMINAL_RED, err};
 use crate::layout::chart::Reach;
+use crate::report::text::design_chart::v_max_cell;
 use crate::results::spans::SpansReport;
 
 /// Height of the figure [px].
@@ -198,16 +199,7 @@ fn cell_labels(
             0.3 * c.0 as f64 + 0.59 * c.1 as f64 + 0.11 * c.2 as f64 > 140.0
         });
         let ink = if light { BLACK } else { WHITE };
-        chart
-            .draw_series(std::iter::once(Text::new(
-                text,
-                (l, v),
-                ("sans-serif", 18)
-                    .into_font()
-                    .color(&ink)
-                    .pos(Pos::new(HPos::Center, VPos::Center)),
-            )))
-            .map_err(err)?;
+        label(chart, text, (l, v), (18, ink), (HPos::Center, VPos::Center))?;
     }
     Ok(())
 }
@@ -237,16 +229,14 @@ fn sag_hatch(
                 grey.mix(0.35).filled(),
             )))
             .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("sag {:.1} mm: not admissible", e.static_sag_mm),
-                (e.span_m, y1),
-                ("sans-serif", 16)
-                    .into_font()
-                    .color(&BLACK)
-                    .pos(Pos::new(HPos::Center, VPos::Top)),
-            )))
-            .map_err(err)?;
+        let text = format!("sag {:.1} mm: not admissible", e.static_sag_mm);
+        label(
+            chart,
+            text,
+            (e.span_m, y1),
+            (16, BLACK),
+            (HPos::Center, VPos::Top),
+        )?;
     }
     Ok(())
 }
@@ -276,18 +266,15 @@ fn contours(chart: &mut style::Chart, r: &SpansReport, y: (f64, f64)) -> Result<
         chart
             .draw_series(line.iter().map(|&p| TriangleMarker::new(p, 7, c.filled())))
             .map_err(err)?;
-        chart
-            .draw_series(line.iter().map(|&(l, v)| {
-                Text::new(
-                    format!(" {v:.0} km/h"),
-                    (l, v),
-                    ("sans-serif", 17)
-                        .into_font()
-                        .color(&c)
-                        .pos(Pos::new(HPos::Left, VPos::Bottom)),
-                )
-            }))
-            .map_err(err)?;
+        for &(l, v) in &line {
+            label(
+                chart,
+                format!(" {v:.0} km/h"),
+                (l, v),
+                (17, c),
+                (HPos::Left, VPos::Bottom),
+            )?;
+        }
     }
     Ok(())
 }
@@ -310,7 +297,6 @@ fn beyond(
             Reach::EverySpeed => (y1 - 0.12 * (y1 - y0), VPos::Bottom),
             _ => (y0 + 0.12 * (y1 - y0), VPos::Top),
         };
-        let label = crate::report::text::design_chart::v_max_cell(e);
         chart
             .draw_series(std::iter::once(TriangleMarker::new(
                 (e.span_m, v),
@@ -318,17 +304,27 @@ fn beyond(
                 c.filled(),
             )))
             .map_err(err)?;
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!(" v_max {label} km/h"),
-                (e.span_m, v),
-                ("sans-serif", 17)
-                    .into_font()
-                    .color(&c)
-                    .pos(Pos::new(HPos::Left, pos)),
-            )))
-            .map_err(err)?;
+        let text = format!(" v_max {} km/h", v_max_cell(e));
+        label(chart, text, (e.span_m, v), (17, c), (HPos::Left, pos))?;
     }
+    Ok(())
+}
+
+/// Text at `at` in data coordinates, of (size [px], colour), anchored at (horizontal, vertical).
+fn label(
+    chart: &mut style::Chart,
+    text: String,
+    at: (f64, f64),
+    (size, ink): (u32, RGBColor),
+    (h, v): (HPos, VPos),
+) -> Result<(), String> {
+    let font = ("sans-serif", size)
+        .into_font()
+        .color(&ink)
+        .pos(Pos::new(h, v));
+    chart
+        .draw_series(std::iter::once(Text::new(text, at, font)))
+        .map_err(err)?;
     Ok(())
 }
 

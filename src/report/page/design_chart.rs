@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use super::ReportError;
 use crate::report::html::{Figure, esc, exact_cell, num_cell};
 use crate::report::inputs::InputError;
-use crate::report::text::design_chart::{trimmed, v_max_cell};
+use crate::report::text::design_chart::{admissible_line, v_max_cell};
 use crate::results::spans::SpansReport;
 
 const SRC: &str = "spans.json";
@@ -53,19 +53,7 @@ pub(super) fn section(s: &SpansReport) -> String {
     }
     h.push_str("</table>\n<ul>\n");
     for a in &s.admissible_spans {
-        let list = |v: &[f64]| v.iter().map(|x| trimmed(*x)).collect::<Vec<_>>().join(", ");
-        let _ = writeln!(
-            h,
-            "<li>at {} km/h, σ = {} mm: admissible spans {} (of {} m)</li>",
-            trimmed(a.speed_kmh),
-            trimmed(a.achievable_sigma_mm),
-            if a.admissible_m.is_empty() {
-                "none".to_string()
-            } else {
-                format!("{} m", list(&a.admissible_m))
-            },
-            list(&a.spans_m)
-        );
+        let _ = writeln!(h, "<li>{}</li>", esc(&admissible_line(a)));
     }
     h.push_str("</ul>\n");
     h

@@ -84,7 +84,9 @@ fn list(v: &[f64]) -> String {
     v.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
 }
 
-fn admissible_line(s: &SpeedSpansReport) -> String {
+/// "admissible spans at 130 km/h for σ = 10 mm: 8, 9 m (of 7, 8, 9 m)": the terminal's line and
+/// the report's list item.
+pub fn admissible_line(s: &SpeedSpansReport) -> String {
     let mut at = format!("{} km/h", short(s.speed_kmh));
     for (k, v) in &s.parameters {
         at.push_str(&format!(", {k} = {}", short(*v)));

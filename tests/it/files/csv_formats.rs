@@ -1,6 +1,6 @@
 //! Source: issue 21, part 4 (result files a downstream user reads without the docs).
 //! Setup: `montecarlo --inputs` (20 samples at σ = 2 and 30 mm), `tolerance` (60 samples, exact
-//! method) and `simulate --out` of the paper study, each into its own folder.
+//! method, `p_loss_max = 0.5` so that no importance sampling runs) and `simulate --out` of the paper study, each into its own folder.
 //! Goal: every column of every CSV file they write is named with its unit (`_n`, `_m`, `_mm`,
 //! `_s`, `_n_per_mm`) or is one of the documented unitless kinds (count, flag, probability,
 //! method), and each kind is written in its one format (docs/reference/result-files.md, "CSV
@@ -9,7 +9,7 @@
 
 use std::path::Path;
 
-use crate::common::{PAPER_STUDY, mc_args, run, tmpdir};
+use crate::common::{PAPER_STUDY, mc_args, paper_study_with, run, tmpdir};
 
 /// What a column holds, by its name.
 #[derive(Debug, PartialEq)]
@@ -121,10 +121,13 @@ fn every_csv_column_has_its_unit_and_format() {
     let (code, _, err) = run(&args);
     assert_eq!(code, 0, "{err}");
     let t = tol.to_str().unwrap();
+    // p_loss_max = 0.5, which 60 samples certify: the default 0.01 would be judged by importance
+    // sampling (about 15 s of CPU), whose files are the same
+    let loose = paper_study_with(&d, "loose.toml", "p_loss_max = 0.01", "p_loss_max = 0.5");
     let (code, _, err) = run(&[
         "-q",
         "tolerance",
-        PAPER_STUDY,
+        loose.to_str().unwrap(),
         "--samples",
         "60",
         "--no-report",

@@ -309,18 +309,7 @@ fn front_matter(out: &Path, html: &str) {
     assert_eq!(t.matches("std limit 0.3 × mean").count(), 4, "{t}");
     assert!(t.contains("std limit (limits.std_max_ratio)"), "{t}");
     // below the title and legend strips (70 px), as the nominal lines above
-    let lines = doc
-        .descendants()
-        .filter(|n| n.attribute("stroke") == Some("#404040"))
-        .filter_map(|n| {
-            n.attribute("points")?
-                .split([',', ' '])
-                .nth(1)?
-                .parse()
-                .ok()
-        })
-        .filter(|&y: &f64| y > 70.0)
-        .count();
+    let lines = grey_marks_below_strips(&doc);
     assert_eq!(lines, 4, "std limit lines");
     // ticks of a whole step (x along the section: 0, 50, 100, … m) have no ".0"
     for file in ["nominal_force.svg", "profiles.svg", "sensitivity.svg"] {
@@ -424,18 +413,7 @@ fn rare_figure_draws_p_loss_max() {
     let doc = roxmltree::Document::parse(&svg).unwrap();
     assert!(texts(&doc).contains("p_loss_max = 0.01"), "{}", texts(&doc));
     // the legend key (3 dashes) and the line across the plot (more dashes, below the legend)
-    let dashes = doc
-        .descendants()
-        .filter(|n| n.attribute("stroke") == Some("#404040"))
-        .filter_map(|n| {
-            n.attribute("points")?
-                .split([',', ' '])
-                .nth(1)?
-                .parse()
-                .ok()
-        })
-        .filter(|&y: &f64| y > 70.0)
-        .count();
+    let dashes = grey_marks_below_strips(&doc);
     assert!(dashes > 10, "{dashes} dashes of the p_loss_max line");
     std::fs::remove_dir_all(&d).unwrap();
 }
@@ -553,4 +531,20 @@ fn typed_results_read_back_as_written() {
     assert!(html.contains("data-key=\"/sigma_star_mm\""));
     assert!(html.contains("data-key=\"/cases/0/p_loss\""));
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Marks drawn in the limit's dark grey (#404040) below the title and legend strips (70 px):
+/// the std limit's lines, the p_loss_max line's dashes.
+fn grey_marks_below_strips(doc: &roxmltree::Document) -> usize {
+    doc.descendants()
+        .filter(|n| n.attribute("stroke") == Some("#404040"))
+        .filter_map(|n| {
+            n.attribute("points")?
+                .split([',', ' '])
+                .nth(1)?
+                .parse()
+                .ok()
+        })
+        .filter(|&y: &f64| y > 70.0)
+        .count()
 }

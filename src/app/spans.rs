@@ -55,6 +55,11 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
     let study = prepare(study, &spec)?;
     // the layouts' keys up front (their models are built by the run itself)
     layout::check_keys(&study)?;
+    if let Some(to) = &o.write_layouts {
+        // before any work: a bad folder costs no run
+        crate::report::files::ensure_writable_dir(to)
+            .map_err(|e| AppError::BadInput(format!("--write-layouts {}: {e}", to.display())))?;
+    }
     let (rd, study_hash) = take_folder(&study, None, &spec)?;
     super::write_resolved_study(&rd.work, &study, None)?;
     let dir = rd.dir.clone();
@@ -134,7 +139,6 @@ fn write_layouts(
 ) -> Result<usize, AppError> {
     let files =
         layout::export::layout_files(study, spans, r).map_err(crate::sim::SimError::from)?;
-    crate::report::files::ensure_writable_dir(to).map_err(io_fail(to))?;
     for f in &files {
         let p = to.join(&f.file);
         let text = format!(

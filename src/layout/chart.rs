@@ -58,6 +58,9 @@ pub struct ChartEntry {
     pub v_max_kmh: Option<f64>,
     /// The two evaluated speeds that bracket the first crossing [km/h] (`Root` only).
     pub bracket_kmh: Option<[f64; 2]>,
+    /// The final bracket of the root search [km/h]: v_max (σ* ≥ X) and the lowest evaluated
+    /// speed above it with σ* < X, at most the search's tolerance apart (`Root` only).
+    pub crossing_kmh: Option<[f64; 2]>,
     /// σ* at v_max [m] (`Root`), at the highest speed (`EverySpeed`) or the lowest (`NoSpeed`).
     pub sigma_star_m: Option<f64>,
     /// The limit that binds there (a `[limits]` key; the sag limit when the sag exceeds it).
@@ -273,6 +276,7 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
         reach: Reach::NoSpeed,
         v_max_kmh: None,
         bracket_kmh: None,
+        crossing_kmh: None,
         sigma_star_m: None,
         active_limit: None,
         sag_ok: sag_ok(first, input.max_sag),
@@ -295,6 +299,12 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
                 "σ* < {x_mm} mm already at the lowest evaluated speed {lo} km/h: v_max lies below \
                  it (add lower speeds)"
             );
+            if let Some(r) = line.iter().find(|r| meets(r, x)) {
+                e.note.push_str(&format!(
+                    "; σ* ≥ {x_mm} mm again at {} km/h (a resonance)",
+                    r.case.speed_kmh
+                ));
+            }
         }
         None => {
             let top = line[line.len() - 1];
@@ -410,21 +420,34 @@ fn root(
             "spans.achievable_sigma_mm: argmin's root search: {err}"
         ))
     })?;
-    let v = *res.state().get_best_param().expect("an evaluated speed");
     let termination = res
         .state()
         .get_termination_reason()
         .map(|r| r.text().to_string());
     drop(res);
     let rows = problem.rows.into_inner().expect("rows");
-    let at = rows
+    // v_max: the highest speed evaluated with σ* ≥ X below the lowest one evaluated with σ* < X
+    // (within the root search's tolerance of the crossing; argmin's best point, the smallest
+    // |σ* − X|, may lie on the failing side)
+    let mut all: Vec<&Row> = rows.iter().map(|(_, r)| r).collect();
+    all.push(below);
+    all.push(above);
+    let fail = all
         .iter()
-        .find(|(s, _)| *s == v)
-        .map(|(_, r)| r.clone())
-        .unwrap_or_else(|| if v == a { below.clone() } else { above.clone() });
+        .filter(|r| !meets(r, x))
+        .map(|r| r.case.speed_kmh)
+        .fold(f64::INFINITY, f64::min);
+    let at = (*all
+        .iter()
+        .filter(|r| meets(r, x) && r.case.speed_kmh < fail)
+        .max_by(|p, q| p.case.speed_kmh.total_cmp(&q.case.speed_kmh))
+        .expect("the lower bracket end meets X"))
+    .clone();
+    let v = at.case.speed_kmh;
     e.reach = Reach::Root;
     e.v_max_kmh = Some(v);
     e.bracket_kmh = Some([a, b]);
+    e.crossing_kmh = Some([v, fail]);
     e.sigma_star_m = sigma_star(&at);
     e.active_limit = at.outcome.active_limit.clone();
     e.evaluations = rows.len();

@@ -37,10 +37,12 @@ fn key(k: &str) -> String {
         .collect()
 }
 
+/// The case's span and further keys for a file name, each value exactly as given (`0.0002`,
+/// not rounded: two values of a key must never share a name).
 fn stem(c: &Case) -> String {
-    let mut s = format!("span-{}m", num(c.span_m));
+    let mut s = format!("span-{}m", c.span_m);
     for (k, v) in &c.set {
-        s.push_str(&format!("-{}-{}", key(k), num(*v)));
+        s.push_str(&format!("-{}-{v}", key(k)));
     }
     s
 }
@@ -71,9 +73,9 @@ pub fn layout_files(
     let mut out: Vec<LayoutFile> = Vec::new();
     for row in r.layouts.iter().filter(|r| r.case.fixed_counts.is_none()) {
         let c = &row.case;
-        let file = format!("{}-{}kmh.toml", stem(c), num(c.speed_kmh));
+        let file = format!("{}-{}kmh.toml", stem(c), c.speed_kmh);
         if out.iter().any(|f| f.file == file) {
-            continue;
+            continue; // the same layout again (a case equal to a grid point)
         }
         let what = format!(
             "Layout of span study {}: {} ({})",
@@ -102,5 +104,11 @@ pub fn layout_files(
         );
         out.push(file_of(base, spans, row, file, what)?);
     }
+    debug_assert!(
+        out.iter()
+            .enumerate()
+            .all(|(i, f)| out[..i].iter().all(|g| g.file != f.file)),
+        "two layouts share a file name"
+    );
     Ok(out)
 }

@@ -7,11 +7,13 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::style::{self, Key, NOMINAL_RED, err};
 use crate::layout::chart::Reach;
-use crate::report::text::design_chart::v_max_cell;
 use crate::results::spans::SpansReport;
 
 /// Height of the figure [px].
 const HEIGHT: u32 = 560;
+/// The most span columns whose cells carry their σ* as text (narrower cells would put it over
+/// the v_max markers; the colour bar and the table carry the numbers then).
+const MAX_LABELLED_SPANS: usize = 8;
 /// Width of the colour bar's strip on the right [px].
 const BAR_W: u32 = 110;
 
@@ -126,7 +128,9 @@ pub fn design_chart(r: &SpansReport) -> Result<Option<String>, String> {
         )?;
         cells(&mut chart, &pts, &spans, &speeds, (lo, hi))?;
         sag_hatch(&mut chart, r, (y0, y1), &spans)?;
-        cell_labels(&mut chart, &pts, (lo, hi))?;
+        if spans.len() <= MAX_LABELLED_SPANS {
+            cell_labels(&mut chart, &pts, &spans, (lo, hi))?;
+        }
         contours(&mut chart, r, (y0, y1))?;
         colour_bar(&bar, (lo, hi))?;
         root.present().map_err(err)?;
@@ -142,12 +146,18 @@ fn legend(r: &SpansReport) -> Vec<(String, Key)> {
             seen.push(e.achievable_sigma_mm);
             k.push((
                 format!(
-                    "σ* = {} mm: v_max",
+                    "σ* = {} mm: v_max per span",
                     crate::report::text::design_chart::trimmed(e.achievable_sigma_mm)
                 ),
                 Key::Line(contour_colour(seen.len() - 1), 3),
             ));
         }
+    }
+    if r.design_chart.iter().any(|e| e.reach != Reach::Root) {
+        k.push((
+            "v_max beyond the speeds evaluated (top: above, bottom: below)".into(),
+            Key::Marker(RGBColor(90, 90, 90)),
+        ));
     }
     if r.design_chart.iter().any(|e| !e.sag_ok) {
         k.push((
@@ -189,6 +199,7 @@ fn cells(
 fn cell_labels(
     chart: &mut style::Chart,
     pts: &[Point],
+    spans: &[f64],
     (lo, hi): (f64, f64),
 ) -> Result<(), String> {
     for &(l, v, s) in pts {
@@ -199,7 +210,10 @@ fn cell_labels(
             0.3 * c.0 as f64 + 0.59 * c.1 as f64 + 0.11 * c.2 as f64 > 140.0
         });
         let ink = if light { BLACK } else { WHITE };
-        label(chart, text, (l, v), (18, ink), (HPos::Center, VPos::Center))?;
+        // at the cell's left, clear of the v_max markers on the cell's centre line
+        let (xa, xb) = cell(spans, l, 0.5);
+        let at = (xa + 0.04 * (xb - xa), v);
+        label(chart, text, at, (15, ink), (HPos::Left, VPos::Center))?;
     }
     Ok(())
 }
@@ -229,12 +243,13 @@ fn sag_hatch(
                 grey.mix(0.35).filled(),
             )))
             .map_err(err)?;
-        let text = format!("sag {:.1} mm: not admissible", e.static_sag_mm);
+        // short: a neighbouring column's label must not run into it
+        let text = format!("sag {:.1} mm", e.static_sag_mm);
         label(
             chart,
             text,
             (e.span_m, y1),
-            (16, BLACK),
+            (13, BLACK),
             (HPos::Center, VPos::Top),
         )?;
     }
@@ -259,22 +274,13 @@ fn contours(chart: &mut style::Chart, r: &SpansReport, y: (f64, f64)) -> Result<
             .filter_map(|e| Some((e.span_m, e.v_max_kmh?)))
             .collect();
         line.sort_by(|a, b| a.0.total_cmp(&b.0));
-        beyond(chart, r, x, c, y)?;
+        beyond(chart, r, (x, i), c, y)?;
         chart
             .draw_series(LineSeries::new(line.clone(), c.stroke_width(3)))
             .map_err(err)?;
         chart
             .draw_series(line.iter().map(|&p| TriangleMarker::new(p, 7, c.filled())))
             .map_err(err)?;
-        for &(l, v) in &line {
-            label(
-                chart,
-                format!(" {v:.0} km/h"),
-                (l, v),
-                (17, c),
-                (HPos::Left, VPos::Bottom),
-            )?;
-        }
     }
     Ok(())
 }
@@ -284,7 +290,7 @@ fn contours(chart: &mut style::Chart, r: &SpansReport, y: (f64, f64)) -> Result<
 fn beyond(
     chart: &mut style::Chart,
     r: &SpansReport,
-    x: f64,
+    (x, i): (f64, usize),
     c: RGBColor,
     (y0, y1): (f64, f64),
 ) -> Result<(), String> {
@@ -292,10 +298,12 @@ fn beyond(
         if e.achievable_sigma_mm != x || !e.parameters.is_empty() || e.reach == Reach::Root {
             continue;
         }
-        // at the grid's edge on the side where v_max lies, away from the cell's σ* label
-        let (v, pos) = match e.reach {
-            Reach::EverySpeed => (y1 - 0.12 * (y1 - y0), VPos::Bottom),
-            _ => (y0 + 0.12 * (y1 - y0), VPos::Top),
+        // near the grid's edge on the side where v_max lies (one step further in per σ, so
+        // two σ's markers do not hide each other), on the cell's centre line
+        let inset = (0.08 + 0.05 * i as f64) * (y1 - y0);
+        let v = match e.reach {
+            Reach::EverySpeed => y1 - inset,
+            _ => y0 + inset,
         };
         chart
             .draw_series(std::iter::once(TriangleMarker::new(
@@ -304,8 +312,6 @@ fn beyond(
                 c.filled(),
             )))
             .map_err(err)?;
-        let text = format!(" v_max {} km/h", v_max_cell(e));
-        label(chart, text, (e.span_m, v), (17, c), (HPos::Left, pos))?;
     }
     Ok(())
 }
@@ -352,6 +358,7 @@ fn colour_bar(area: &style::Area, (lo, hi): (f64, f64)) -> Result<(), String> {
         .disable_y_mesh()
         .disable_x_axis()
         .y_labels(6)
+        .y_label_formatter(&style::tick_formatter((lo, hi), 6))
         .y_desc("σ* [mm]")
         .label_style(("sans-serif", 14))
         .draw()

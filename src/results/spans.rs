@@ -35,6 +35,7 @@ pub fn spans_units() -> Units {
         ("speeds_kmh", "km/h"),
         ("v_max_kmh", "km/h"),
         ("bracket_kmh", "km/h"),
+        ("crossing_kmh", "km/h"),
         ("trials", "[km/h, mm]"),
         ("spans_m", "m"),
         ("admissible_m", "m"),
@@ -189,6 +190,9 @@ pub struct ChartEntryReport {
     pub v_max_kmh: Option<f64>,
     /// The evaluated speeds that bracket the first crossing [km/h].
     pub bracket_kmh: Option<[f64; 2]>,
+    /// The root search's final bracket [km/h]: v_max (σ* ≥ X) and the lowest evaluated speed
+    /// above it with σ* < X.
+    pub crossing_kmh: Option<[f64; 2]>,
     /// σ* at v_max (root), at the highest speed (every-speed) or the lowest (no-speed) [mm].
     pub sigma_star_mm: Option<f64>,
     /// The limit that binds there (`limits.max_static_sag_mm` when the sag exceeds it).
@@ -221,6 +225,7 @@ impl From<&ChartEntry> for ChartEntryReport {
             reach: e.reach,
             v_max_kmh: e.v_max_kmh,
             bracket_kmh: e.bracket_kmh,
+            crossing_kmh: e.crossing_kmh,
             sigma_star_mm: mm(e.sigma_star_m),
             active_limit: e.active_limit.clone(),
             sag_ok: e.sag_ok,

@@ -26,8 +26,25 @@ pub(super) fn section(s: &SpansReport) -> String {
          </th><th>maximum speed [km/h]</th><th>σ* there [mm]</th><th>supports per km</th>\
          <th>static sag [mm]</th><th>active limit</th><th>layouts evaluated</th></tr>\n",
     );
+    let keyed = s.design_chart.iter().any(|e| !e.parameters.is_empty());
+    if keyed {
+        h = h.replace(
+            "</th><th>maximum speed",
+            "</th><th>further keys</th><th>maximum speed",
+        );
+    }
     for (i, e) in s.design_chart.iter().enumerate() {
         let k = |f: &str| format!("/design_chart/{i}/{f}");
+        let keys = if keyed {
+            let words: Vec<String> = e
+                .parameters
+                .iter()
+                .map(|(k, v)| format!("<code>{}</code> = {v}", esc(k)))
+                .collect();
+            format!("<td>{}</td>", words.join(", "))
+        } else {
+            String::new()
+        };
         let star = e.sigma_star_mm.map_or("<td>–</td>".into(), |v| {
             num_cell(SRC, &k("sigma_star_mm"), v, Some(3))
         });
@@ -41,7 +58,7 @@ pub(super) fn section(s: &SpansReport) -> String {
         });
         let _ = writeln!(
             h,
-            "<tr>{}{}<td title=\"{}\">{}</td>{star}{}{}<td>{active}</td><td>{}</td></tr>",
+            "<tr>{}{}{keys}<td title=\"{}\">{}</td>{star}{}{}<td>{active}</td><td>{}</td></tr>",
             exact_cell(SRC, &k("achievable_sigma_mm"), e.achievable_sigma_mm),
             exact_cell(SRC, &k("span_m"), e.span_m),
             esc(&e.note),
@@ -56,6 +73,12 @@ pub(super) fn section(s: &SpansReport) -> String {
         let _ = writeln!(h, "<li>{}</li>", esc(&admissible_line(a)));
     }
     h.push_str("</ul>\n");
+    if keyed {
+        h.push_str(
+            "<p>The figure design_chart.svg is drawn only for a study without \
+             <code>spans.parameters</code> (one chart per set of further keys would be needed).</p>\n",
+        );
+    }
     h
 }
 
@@ -70,8 +93,9 @@ pub(super) fn figure(s: &SpansReport, out: &mut Vec<Figure>) -> Result<(), Repor
             svg,
             caption: "σ* [mm] of every evaluated layout over span and speed (the cells), and for \
                       each achievable σ the line through the highest speeds v_max its root \
-                      searches found (marked and labelled in km/h); hatched spans sag more than \
-                      limits.max_static_sag_mm"
+                      searches found (marked; the values are in the table below), markers at the top or bottom \
+                      edge where v_max lies beyond the speeds evaluated; greyed spans sag more \
+                      than limits.max_static_sag_mm"
                 .into(),
         });
     }

@@ -323,3 +323,62 @@ fn a_neighbour_beyond_the_range_still_brackets() {
     assert_eq!(best["bracket"], serde_json::json!([9.0, 9.5]));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+// Source: the review of issue 21 (defects 1 and 5): `--write-layouts` named values by three
+// decimals, so damping.beta_s = 1e-4 and 2e-4 shared a name and the second layout was never
+// written; and a bad folder was found only after the whole run (exit 1).
+// Setup: 8 m at 130 km/h with beta_s 1e-4 and 2e-4, 20 samples; then --write-layouts at a file.
+// Goal: two files, each named and holding its own beta_s; the bad folder is refused with exit 2
+// before any work (no output folder made).
+#[test]
+fn write_layouts_names_every_value_and_refuses_a_bad_folder_first() {
+    let body = "[limits]\nstd_max_ratio = 0.3\np_loss_max = 0.5\n[spans]\nspan_m = 8.0\n\
+                parameters = { \"damping.beta_s\" = [1e-4, 2e-4] }";
+    let (d, study) = study_with("write-layouts", body);
+    let to = d.join("layouts");
+    let (code, _, err) = run(&[
+        "-q",
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "20",
+        "--no-report",
+        "--out",
+        d.join("out").to_str().unwrap(),
+        "--write-layouts",
+        to.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for (name, beta) in [
+        ("span-8m-damping.beta_s-0.0001-130kmh.toml", "0.0001"),
+        ("span-8m-damping.beta_s-0.0002-130kmh.toml", "0.0002"),
+    ] {
+        let text = std::fs::read_to_string(to.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            text.contains(&format!("beta_s = {beta}")),
+            "{name}: {text:.400}"
+        );
+    }
+    assert_eq!(std::fs::read_dir(&to).unwrap().count(), 2);
+    let file = d.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let out2 = d.join("out2");
+    let t0 = std::time::Instant::now();
+    let (code, _, err) = run(&[
+        "spans",
+        study.to_str().unwrap(),
+        "--samples",
+        "20",
+        "--out",
+        out2.to_str().unwrap(),
+        "--write-layouts",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--write-layouts") && err.contains("is a file, not a folder"),
+        "{err}"
+    );
+    assert!(!out2.exists(), "the run started: {err}");
+    eprintln!("refused in {:.2} s", t0.elapsed().as_secs_f64());
+}

@@ -63,6 +63,6 @@ fn design_chart_paper_scale_roots_hold_in_tolerance() {
         assert_eq!(code, 0, "{name}: {err}");
         let s = t["sigma_star_mm"].as_f64().unwrap();
         eprintln!("{name}: tolerance σ* = {s} mm");
-        assert!((s - 10.0).abs() < 0.2, "{name}: σ* {s} mm");
+        assert!((10.0..10.2).contains(&s), "{name}: σ* {s} mm");
     }
 }

@@ -6,8 +6,9 @@
 //! at every speed), 10 mm (a crossing on both spans: σ* falls from 13–19 mm at 110 km/h to 5–6 mm
 //! at 150 km/h here) and 1000 mm (met at none); `max_static_sag_mm = 3` (7 m spans sag 2.1 mm
 //! under their own weight, 8 m spans 3.7 mm); `--write-layouts`.
-//! Goal: each entry says on which side the root lies, or finds it: σ* at v_max within 2 % of
-//! 10 mm (the root search stops within 0.1 km/h, where σ* moves by about 0.04 mm), every trial
+//! Goal: each entry says on which side the root lies, or finds it: σ* at v_max at least 10 mm
+//! and within 2 % of it (the root search stops within 0.1 km/h, where σ* moves by about
+//! 0.04 mm; the next speed evaluated above v_max fails, at most 0.1 km/h higher), every trial
 //! inside its bracket; `tolerance` on the written root study gives the chart's σ* to 1e-9 (one
 //! engine, the same samples); the 8 m span is marked inadmissible by its sag and left out of the
 //! admissible spans; layouts.csv holds supports per km (1000 / L) and the sag; `check` accepts
@@ -104,7 +105,11 @@ fn design_chart_root_meets_the_achievable_sigma() {
         let vmax = e["v_max_kmh"].as_f64().unwrap();
         assert!(vmax > 110.0 && vmax < 150.0, "{e}");
         let s = e["sigma_star_mm"].as_f64().unwrap();
-        assert!((s - 10.0).abs() < 0.2, "σ* {s} mm at v_max: {e}");
+        // on the admissible side, within 2 % (the search stops within 0.1 km/h)
+        assert!((10.0..10.2).contains(&s), "σ* {s} mm at v_max: {e}");
+        let [at, fails] = [0, 1].map(|i| e["crossing_kmh"][i].as_f64().unwrap());
+        assert_eq!(at, vmax);
+        assert!(fails > vmax && fails - vmax <= 0.1 + 1e-9, "{e}");
         let trials = e["trials"].as_array().unwrap();
         assert_eq!(trials.len() as u64, e["evaluations"].as_u64().unwrap());
         assert!(!trials.is_empty());

@@ -77,11 +77,12 @@ pub fn layout_files(
         if out.iter().any(|f| f.file == file) {
             continue; // the same layout again (a case equal to a grid point)
         }
+        // the case without its origin (`(spans.span_m)` would credit every value to the span)
+        let words = c.describe();
+        let words = words.rsplit_once(" (").map_or(words.as_str(), |w| w.0);
         let what = format!(
-            "Layout of span study {}: {} ({})",
-            base.name,
-            c.describe(),
-            "the layout rule of `ocrtol spans`"
+            "Layout of span study {}: {words} (the layout rule of `ocrtol spans`)",
+            base.name
         );
         out.push(file_of(base, spans, row, file, what)?);
     }

@@ -14,6 +14,8 @@ const HEIGHT: u32 = 560;
 /// The most span columns whose cells carry their σ* as text (narrower cells would put it over
 /// the v_max markers; the colour bar and the table carry the numbers then).
 const MAX_LABELLED_SPANS: usize = 8;
+/// The grey of the markers for a v_max beyond the evaluated speeds.
+const BEYOND: RGBColor = RGBColor(90, 90, 90);
 /// Width of the colour bar's strip on the right [px].
 const BAR_W: u32 = 110;
 
@@ -156,7 +158,7 @@ fn legend(r: &SpansReport) -> Vec<(String, Key)> {
     if r.design_chart.iter().any(|e| e.reach != Reach::Root) {
         k.push((
             "v_max beyond the speeds evaluated (top: above, bottom: below)".into(),
-            Key::Marker(RGBColor(90, 90, 90)),
+            Key::Marker(BEYOND),
         ));
     }
     if r.design_chart.iter().any(|e| !e.sag_ok) {
@@ -274,7 +276,7 @@ fn contours(chart: &mut style::Chart, r: &SpansReport, y: (f64, f64)) -> Result<
             .filter_map(|e| Some((e.span_m, e.v_max_kmh?)))
             .collect();
         line.sort_by(|a, b| a.0.total_cmp(&b.0));
-        beyond(chart, r, (x, i), c, y)?;
+        beyond(chart, r, (x, i), y)?;
         chart
             .draw_series(LineSeries::new(line.clone(), c.stroke_width(3)))
             .map_err(err)?;
@@ -291,7 +293,6 @@ fn beyond(
     chart: &mut style::Chart,
     r: &SpansReport,
     (x, i): (f64, usize),
-    c: RGBColor,
     (y0, y1): (f64, f64),
 ) -> Result<(), String> {
     for e in r.design_chart.iter() {
@@ -305,11 +306,12 @@ fn beyond(
             Reach::EverySpeed => y1 - inset,
             _ => y0 + inset,
         };
+        // grey as in the legend: a root is the contour's colour, a side is grey
         chart
             .draw_series(std::iter::once(TriangleMarker::new(
                 (e.span_m, v),
                 7,
-                c.filled(),
+                BEYOND.filled(),
             )))
             .map_err(err)?;
     }

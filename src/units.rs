@@ -58,6 +58,23 @@ pub mod mm_opt {
     }
 }
 
+/// `v` to at most `decimals` decimals, trailing zeros (and a bare point) dropped, never `-0`:
+/// `trimmed(10.0, 3)` is "10", `trimmed(3.5, 3)` "3.5", `trimmed(7.2504, 3)` "7.25".
+pub fn trimmed(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    // only a fraction's zeros are trailing (100 with no decimals stays 100)
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if s == "-0" || s.is_empty() {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
 /// `v` as an error message or table echoes it: the shortest text that reads back as `v`, in
 /// plain digits from 1e-5 to below 1e6 and in scientific form beyond (`1e308`, not 309 digits;
 /// `2.5e-7`), `NaN`, `inf`, `-inf`.
@@ -72,6 +89,18 @@ pub fn short(v: f64) -> String {
 
 #[cfg(test)]
 mod tests {
+    /// Trailing zeros of the fraction only, no bare point, no "-0".
+    #[test]
+    fn trimmed_drops_only_a_fractions_zeros() {
+        use super::trimmed;
+        assert_eq!(trimmed(10.0, 3), "10");
+        assert_eq!(trimmed(100.0, 0), "100");
+        assert_eq!(trimmed(3.5, 3), "3.5");
+        assert_eq!(trimmed(7.2504, 3), "7.25");
+        assert_eq!(trimmed(-0.0001, 3), "0");
+        assert_eq!(trimmed(0.0002, 12), "0.0002");
+    }
+
     /// Every length written as mm reads back as metres that write the same mm.
     #[test]
     fn mm_read_and_written_again_is_the_same_number() {

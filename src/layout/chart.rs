@@ -127,6 +127,11 @@ fn sag_ok(r: &Row, max_sag: Option<f64>) -> bool {
 /// A span line's key: the span's bits and its further keys.
 type LineKey = (u64, Vec<(String, u64)>);
 
+/// The span line of a case: its span and its further keys.
+fn line_key(c: &Case) -> LineKey {
+    (c.span_m.to_bits(), set_key(&c.set))
+}
+
 /// The further keys of a case, sorted by key, as a grouping key.
 fn set_key(set: &[(String, f64)]) -> Vec<(String, u64)> {
     let mut k: Vec<(String, u64)> = set.iter().map(|(n, v)| (n.clone(), v.to_bits())).collect();
@@ -140,7 +145,7 @@ fn lines(layouts: &[Row]) -> Vec<Vec<&Row>> {
     let mut order: Vec<LineKey> = Vec::new();
     let mut by: HashMap<LineKey, Vec<&Row>> = HashMap::new();
     for r in layouts.iter().filter(|r| r.case.fixed_counts.is_none()) {
-        let k = (r.case.span_m.to_bits(), set_key(&r.case.set));
+        let k = line_key(&r.case);
         let line = by.entry(k.clone()).or_insert_with(|| {
             order.push(k);
             Vec::new()
@@ -169,9 +174,7 @@ pub const TYPICAL_EVALUATIONS: usize = 5;
 pub fn possible_searches(cases: &[Case], achievable: usize) -> usize {
     let mut speeds: HashMap<LineKey, Vec<u64>> = HashMap::new();
     for c in cases.iter().filter(|c| c.fixed_counts.is_none()) {
-        let v = speeds
-            .entry((c.span_m.to_bits(), set_key(&c.set)))
-            .or_default();
+        let v = speeds.entry(line_key(c)).or_default();
         if !v.contains(&c.speed_kmh.to_bits()) {
             v.push(c.speed_kmh.to_bits());
         }
@@ -187,10 +190,15 @@ pub struct ChartInput<'a> {
     pub spans: &'a SpansSettings,
     /// The achievable σ values [m], ascending.
     pub achievable: &'a [f64],
-    /// `limits.max_static_sag_mm` in metres.
-    pub max_sag: Option<f64>,
     /// Element matrices and filters shared with the table's layouts.
     pub parts: &'a SharedParts,
+}
+
+impl ChartInput<'_> {
+    /// The base study's `limits.max_static_sag_mm` in metres.
+    fn max_sag(&self) -> Option<f64> {
+        self.base.limits.max_static_sag_mm.map(|m| m * 1e-3)
+    }
 }
 
 /// The design chart of the evaluated `layouts`: one root search per span line and achievable σ
@@ -252,7 +260,7 @@ fn admissible(input: &ChartInput, layouts: &[Row]) -> Vec<SpeedSpans> {
                 continue;
             }
             s.spans_m.push(r.case.span_m);
-            if meets(r, x) && sag_ok(r, input.max_sag) {
+            if meets(r, x) && sag_ok(r, input.max_sag()) {
                 s.admissible_m.push(r.case.span_m);
             }
         }
@@ -279,7 +287,7 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
         crossing_kmh: None,
         sigma_star_m: None,
         active_limit: None,
-        sag_ok: sag_ok(first, input.max_sag),
+        sag_ok: sag_ok(first, input.max_sag()),
         supports_per_km: first.layout.supports_per_km(),
         static_sag_m: first.outcome.static_sag_m,
         evaluations: 0,
@@ -332,7 +340,7 @@ fn entry(input: &ChartInput, line: &[&Row], x: f64) -> Result<ChartEntry, SimErr
         e.note = format!(
             "static sag {:.2} mm above {SAG_LIMIT} = {:.2} mm: not admissible at any speed ({})",
             e.static_sag_m * 1e3,
-            input.max_sag.unwrap_or(0.0) * 1e3,
+            input.max_sag().unwrap_or(0.0) * 1e3,
             e.note
         );
     }
@@ -345,7 +353,7 @@ struct Crossing<'a> {
     template: Case,
     known: Vec<&'a Row>,
     x: f64,
-    rows: Mutex<Vec<(f64, Row)>>,
+    rows: Mutex<Vec<Row>>,
     failed: Mutex<Option<SimError>>,
 }
 
@@ -356,16 +364,13 @@ impl Crossing<'_> {
         }
         let case = self.template.with("speed_kmh", v);
         let (s, layout) = layout_study(self.input.base, self.input.spans, &case)?;
-        let outcome = evaluate_with(&s, self.input.parts).map_err(|e| SimError::Layout {
-            layout: case.describe(),
-            source: Box::new(e),
-        })?;
+        let outcome = evaluate_with(&s, self.input.parts).map_err(super::in_layout(&case))?;
         let r = Row {
             case,
             layout,
             outcome,
         };
-        self.rows.lock().expect("rows").push((v, r.clone()));
+        self.rows.lock().expect("rows").push(r.clone());
         Ok(r)
     }
 }
@@ -429,7 +434,7 @@ fn root(
     // v_max: the highest speed evaluated with σ* ≥ X below the lowest one evaluated with σ* < X
     // (within the root search's tolerance of the crossing; argmin's best point, the smallest
     // |σ* − X|, may lie on the failing side)
-    let mut all: Vec<&Row> = rows.iter().map(|(_, r)| r).collect();
+    let mut all: Vec<&Row> = rows.iter().collect();
     all.push(below);
     all.push(above);
     let fail = all
@@ -451,7 +456,10 @@ fn root(
     e.sigma_star_m = sigma_star(&at);
     e.active_limit = at.outcome.active_limit.clone();
     e.evaluations = rows.len();
-    e.trials = rows.iter().map(|(s, r)| (*s, sigma_star(r))).collect();
+    e.trials = rows
+        .iter()
+        .map(|r| (r.case.speed_kmh, sigma_star(r)))
+        .collect();
     e.termination = termination;
     e.note = format!(
         "σ* = {} mm at v_max = {:.1} km/h (root between {a} and {b} km/h, {} layouts)",
@@ -542,14 +550,14 @@ mod tests {
             row(9.0, 130.0, Some(16.8), 6.0, "spans.span_m"),
             row(10.0, 130.0, None, 8.0, "spans.span_m"),
         ];
-        let base = Study::default();
+        let mut base = Study::default();
+        base.limits.max_static_sag_mm = Some(5.0);
         let spans = SpansSettings::default();
         let parts = SharedParts::new();
         let input = ChartInput {
             base: &base,
             spans: &spans,
             achievable: &[0.010],
-            max_sag: Some(0.005),
             parts: &parts,
         };
         let a = admissible(&input, &rows);

@@ -20,8 +20,7 @@ pub struct LayoutFile {
 
 /// A number for a file name: at most three decimals, trailing zeros dropped.
 fn num(v: f64) -> String {
-    let s = format!("{v:.3}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
+    crate::units::trimmed(v, 3)
 }
 
 /// A study key for a file name: letters, digits and `.`, everything else `_`.

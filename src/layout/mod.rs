@@ -142,10 +142,7 @@ pub fn check(base: &Study) -> Result<usize, SimError> {
         .map(|&i| {
             Simulator::with_shared(&studies[i].model(), &parts)
                 .map(drop)
-                .map_err(|e| SimError::Layout {
-                    layout: list[i].describe(),
-                    source: Box::new(e),
-                })
+                .map_err(in_layout(&list[i]))
         })
         .collect();
     built.into_iter().collect::<Result<(), _>>()?;
@@ -166,6 +163,14 @@ pub fn check_keys(base: &Study) -> Result<(Vec<Case>, Vec<Study>), SimError> {
         plan(o, &list)?;
     }
     Ok((list, studies))
+}
+
+/// An error of one layout's model or run, named by its case.
+pub(crate) fn in_layout(case: &Case) -> impl Fn(SimError) -> SimError + '_ {
+    move |e| SimError::Layout {
+        layout: case.describe(),
+        source: Box::new(e),
+    }
 }
 
 fn spans_of(base: &Study) -> Result<SpansSettings, SimError> {
@@ -210,10 +215,7 @@ pub fn run(base: &Study, progress: &dyn Observe) -> Result<SpanStudy, SimError> 
     let outcomes: Vec<Outcome> = distinct
         .par_iter()
         .map(|&i| {
-            let r = evaluate_with(&studies[i].0, &parts).map_err(|e| SimError::Layout {
-                layout: list[i].describe(),
-                source: Box::new(e),
-            });
+            let r = evaluate_with(&studies[i].0, &parts).map_err(in_layout(&list[i]));
             progress.inc(1);
             r
         })
@@ -244,7 +246,6 @@ pub fn run(base: &Study, progress: &dyn Observe) -> Result<SpanStudy, SimError> 
             base,
             spans: &spans,
             achievable: &achievable,
-            max_sag: base.limits.max_static_sag_mm.map(|m| m * 1e-3),
             parts: &parts,
         };
         Some(chart::chart(&input, &layouts, progress)?)
@@ -516,10 +517,7 @@ impl Refinement<'_> {
         let (s, layout) = layout_study(self.base, self.spans, &case)?;
         let outcome = match known.get(&s.to_toml()) {
             Some(o) => o.clone(),
-            None => evaluate_with(&s, self.parts).map_err(|e| SimError::Layout {
-                layout: case.describe(),
-                source: Box::new(e),
-            })?,
+            None => evaluate_with(&s, self.parts).map_err(in_layout(&case))?,
         };
         Ok(Row {
             case,

@@ -51,31 +51,16 @@ fn distinct(mut v: Vec<f64>) -> Vec<f64> {
     v
 }
 
-/// The cell of value `x` among the distinct `values`: halfway to each neighbour (a lone value
-/// gets ± `half`).
+/// The cell of value `x` among the distinct `values`: halfway to each neighbour, an end cell as
+/// wide on its open side as on the other, a lone value ± `half`.
 fn cell(values: &[f64], x: f64, half: f64) -> (f64, f64) {
     let i = values.iter().position(|&v| v == x).unwrap_or(0);
-    let lo = if i > 0 {
-        (values[i - 1] + x) / 2.0
-    } else {
-        x - half
-    };
-    let hi = if i + 1 < values.len() {
-        (values[i + 1] + x) / 2.0
-    } else {
-        x + half
-    };
-    let lo = if i == 0 && i + 1 < values.len() {
-        x - (hi - x)
-    } else {
-        lo
-    };
-    let hi = if i + 1 == values.len() && i > 0 {
-        x + (x - lo)
-    } else {
-        hi
-    };
-    (lo, hi)
+    let below = (i > 0).then(|| (x - values[i - 1]) / 2.0);
+    let above = values.get(i + 1).map(|n| (n - x) / 2.0);
+    (
+        x - below.or(above).unwrap_or(half),
+        x + above.or(below).unwrap_or(half),
+    )
 }
 
 /// One evaluated grid point: span [m], speed [km/h], σ* [mm] (None: no admissible σ).

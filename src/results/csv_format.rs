@@ -20,13 +20,7 @@ pub(crate) fn length_mm(v: f64) -> String {
     if v == f64::INFINITY {
         return "inf".into();
     }
-    let s = format!("{v:.12}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" || s.is_empty() {
-        "0".into()
-    } else {
-        s.into()
-    }
+    crate::units::trimmed(v, 12)
 }
 
 /// A time [s]: 6 decimals (1 µs).

@@ -75,9 +75,7 @@ fn entry_line(e: &ChartEntryReport) -> String {
 
 /// A value to at most three decimals, trailing zeros dropped (10, 3.5, 7.25).
 pub fn trimmed(v: f64) -> String {
-    let s = format!("{v:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    crate::units::trimmed(v, 3)
 }
 
 fn list(v: &[f64]) -> String {

@@ -14,6 +14,7 @@
 
 pub mod app;
 pub mod cli;
+pub mod errors;
 pub mod layout;
 pub mod model;
 pub mod plan;

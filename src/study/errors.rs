@@ -2,6 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::error_structure::{
+    AllocationSettings, ClassSettings, Correlation, LongWaveSettings, check_classes,
+    check_correlation,
+};
 use crate::model::{ModelError, check_non_negative, check_positive, invalid};
 
 /// Distribution of the standardised support offsets z; offsets are δ = σ z.
@@ -31,6 +35,20 @@ pub struct ErrorSettings {
     /// Truncation bound T of `truncated-normal` and half-width of `uniform`, in units of σ, in
     /// [0.5, 10]. Default 3.
     pub truncation_sigmas: f64,
+    /// Correlation between supports. Default `independent`.
+    pub correlation: Correlation,
+    /// ℓ of `correlation = "exponential"` [m], > 0; only with it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub correlation_length_m: Option<f64>,
+    /// A long-wave component (`[errors.long_wave]`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub long_wave: Option<LongWaveSettings>,
+    /// Classes of supports with their own ratio of σ (`[[errors.classes]]`). Default none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub classes: Vec<ClassSettings>,
+    /// Allocation of σ between the classes (`[errors.allocation]`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub allocation: Option<AllocationSettings>,
 }
 
 impl Default for ErrorSettings {
@@ -41,6 +59,11 @@ impl Default for ErrorSettings {
             seed: 20_240_611,
             distribution: Distribution::Normal,
             truncation_sigmas: 3.0,
+            correlation: Correlation::Independent,
+            correlation_length_m: None,
+            long_wave: None,
+            classes: Vec::new(),
+            allocation: None,
         }
     }
 }
@@ -71,6 +94,38 @@ impl ErrorSettings {
                 t,
                 "must be in [0.5, 10] (below 0.5 the rejection sampler of truncated-normal slows \
                  down sharply)",
+            ));
+        }
+        self.validate_structure()
+    }
+
+    /// Whether offsets of different supports are correlated (a correlation or a long-wave part).
+    pub fn is_correlated(&self) -> bool {
+        self.correlation != Correlation::Independent || self.long_wave.is_some()
+    }
+
+    fn validate_structure(&self) -> Result<(), ModelError> {
+        check_correlation(self.correlation, self.correlation_length_m)?;
+        if let Some(l) = &self.long_wave {
+            l.validate()?;
+        }
+        check_classes(&self.classes)?;
+        if let Some(a) = &self.allocation {
+            a.validate(self.classes.len())?;
+        }
+        if self.is_correlated() && self.distribution != Distribution::Normal {
+            let key = if self.long_wave.is_some() {
+                "errors.long_wave"
+            } else {
+                "errors.correlation"
+            };
+            return Err(invalid(
+                "errors.distribution",
+                match self.distribution {
+                    Distribution::Uniform => "\"uniform\"",
+                    _ => "\"truncated-normal\"",
+                },
+                &format!("correlated errors ({key}) are Gaussian: use distribution = \"normal\""),
             ));
         }
         Ok(())

@@ -3,6 +3,7 @@
 
 pub mod bounds;
 pub mod budget;
+pub mod error_structure;
 pub mod errors;
 pub mod offsets;
 pub mod spans;
@@ -11,6 +12,9 @@ pub mod warnings;
 use serde::{Deserialize, Serialize};
 
 pub use budget::{MAX_ELEMENTS, MAX_STEPS};
+pub use error_structure::{
+    AllocationSettings, ClassRule, ClassSettings, Correlation, LongWaveSettings, Objective,
+};
 pub use errors::{Distribution, ErrorSettings, JudgedIndicators, LimitSettings};
 
 use crate::model::{

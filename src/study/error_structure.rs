@@ -200,3 +200,50 @@ impl AllocationSettings {
         Ok(())
     }
 }
+
+/// The uncertainty of errors fitted from surveys (`[errors.survey_fit]`, written by
+/// `ocrtol errors-fit`): `tolerance` then also says what fraction of sections is expected to
+/// fail each limit at the fitted errors, over these resampled fits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurveyFitSettings {
+    /// Surveyed sections the fit used, ≥ 1.
+    pub surveys: usize,
+    /// Fits to resampled surveys (parametric bootstrap), at least one.
+    pub resampled: Vec<FittedErrors>,
+}
+
+/// One fitted set of the two-component model's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FittedErrors {
+    /// Short-wave σ [mm], > 0.
+    pub sigma_mm: f64,
+    /// Long-wave std [mm], ≥ 0.
+    pub long_wave_sigma_mm: f64,
+    /// Long-wave correlation length ℓ [m], > 0.
+    pub correlation_length_m: f64,
+}
+
+impl SurveyFitSettings {
+    /// Checks every field, naming the first offending key.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        if self.surveys == 0 {
+            return Err(invalid("errors.survey_fit.surveys", 0.0, "must be ≥ 1"));
+        }
+        if self.resampled.is_empty() {
+            return Err(invalid(
+                "errors.survey_fit.resampled",
+                "[]",
+                "needs at least one resampled fit",
+            ));
+        }
+        for (i, f) in self.resampled.iter().enumerate() {
+            let key = |k: &str| format!("errors.survey_fit.resampled[{i}].{k}");
+            check_positive(&key("sigma_mm"), f.sigma_mm)?;
+            check_non_negative(&key("long_wave_sigma_mm"), f.long_wave_sigma_mm)?;
+            check_positive(&key("correlation_length_m"), f.correlation_length_m)?;
+        }
+        Ok(())
+    }
+}

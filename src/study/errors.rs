@@ -3,8 +3,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::error_structure::{
-    AllocationSettings, ClassSettings, Correlation, LongWaveSettings, check_classes,
-    check_correlation,
+    AllocationSettings, ClassSettings, Correlation, LongWaveSettings, SurveyFitSettings,
+    check_classes, check_correlation,
 };
 use crate::model::{ModelError, check_non_negative, check_positive, invalid};
 
@@ -49,6 +49,10 @@ pub struct ErrorSettings {
     /// Allocation of σ between the classes (`[errors.allocation]`). Optional.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub allocation: Option<AllocationSettings>,
+    /// The uncertainty of errors fitted from surveys (`[errors.survey_fit]`, written by
+    /// `ocrtol errors-fit`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub survey_fit: Option<SurveyFitSettings>,
 }
 
 impl Default for ErrorSettings {
@@ -64,6 +68,7 @@ impl Default for ErrorSettings {
             long_wave: None,
             classes: Vec::new(),
             allocation: None,
+            survey_fit: None,
         }
     }
 }
@@ -112,6 +117,9 @@ impl ErrorSettings {
         check_classes(&self.classes)?;
         if let Some(a) = &self.allocation {
             a.validate(self.classes.len())?;
+        }
+        if let Some(f) = &self.survey_fit {
+            f.validate()?;
         }
         if self.is_correlated() && self.distribution != Distribution::Normal {
             let key = if self.long_wave.is_some() {

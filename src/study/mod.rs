@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 
 pub use budget::{MAX_ELEMENTS, MAX_STEPS};
 pub use error_structure::{
-    AllocationSettings, ClassRule, ClassSettings, Correlation, LongWaveSettings, Objective,
+    AllocationSettings, ClassRule, ClassSettings, Correlation, FittedErrors, LongWaveSettings,
+    Objective, SurveyFitSettings,
 };
 pub use errors::{Distribution, ErrorSettings, JudgedIndicators, LimitSettings};
 

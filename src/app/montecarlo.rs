@@ -421,7 +421,14 @@ impl Cases<'_> {
         }
         for &sigma in &study.errors.sigma_mm[prog.cases.len()..] {
             self.bars.start(&format!("σ = {sigma} mm"), n);
-            let case = run_case(self.sur, &study.errors, sigma, n, self.o.method, self.bars);
+            let case = run_case(
+                self.sur,
+                &self.run.model,
+                sigma,
+                n,
+                self.o.method,
+                self.bars,
+            );
             self.bars.finish();
             check_case(&case)?;
             summary.cases.push(summarize(&case, self.run.nominal.std));
@@ -448,6 +455,7 @@ impl Cases<'_> {
         let l = &study.limits;
         let events = StudyEvents::new(
             self.sur,
+            &self.run.model,
             l.max_force_n,
             l.min_force_n,
             l.indicators == crate::study::JudgedIndicators::Filtered,
@@ -466,7 +474,7 @@ impl Cases<'_> {
     fn finish(&self, summary: &McSummary) -> Result<(), AppError> {
         let (study, sim, work) = (&self.run.study, &self.run.sim, &self.run.folder.work);
         write_section_files(work, sim, self.sur)?;
-        write_examples(work, sim, self.sur, &study.errors, &study.errors.sigma_mm)?;
+        write_examples(work, sim, self.sur, &self.run.model, &study.errors.sigma_mm)?;
         if self.o.inputs {
             let p = work.join(INPUTS);
             let tmp = crate::report::files::partial_name(&p);
@@ -474,7 +482,7 @@ impl Cases<'_> {
             crate::report::files::create_fresh(&tmp)
                 .map(std::io::BufWriter::new)
                 .and_then(|mut w| {
-                    write_inputs_csv(&mut w, self.sur, &study.errors, &study.errors.sigma_mm, n)?;
+                    write_inputs_csv(&mut w, self.sur, &self.run.model, &study.errors.sigma_mm, n)?;
                     w.flush()
                 })
                 .and_then(|()| std::fs::rename(&tmp, &p))

@@ -4,6 +4,7 @@
 //! it); the affine surrogate borrows the simulator, so it is built from the run
 //! ([`Run::surrogate`]) once per command.
 
+use crate::errors::ErrorModel;
 use std::path::PathBuf;
 
 use super::run_dir::{self, Identity, Keep, RunDir, Want};
@@ -97,6 +98,8 @@ pub(crate) struct Run {
     pub study: Study,
     /// Its simulator.
     pub sim: Simulator,
+    /// The error model on its section (δ = σ·A·z).
+    pub model: ErrorModel,
     /// Window indicators of the nominal section.
     pub nominal: Indicators,
     /// Fingerprint of the resolved study.
@@ -116,6 +119,8 @@ impl Run {
         obs.start("model", 0);
         let sim = Simulator::new(&study.model())?;
         debug_assert_eq!(sim.start(), start);
+        let model = ErrorModel::new(&study.errors, &sim.rail.section)
+            .map_err(crate::sim::SimError::from)?;
         if !spec.resume {
             write_resolved_study(&folder.work, &study, Some(&sim))?;
         }
@@ -125,6 +130,7 @@ impl Run {
             model_hash: model_hash(&study, &sim),
             study,
             sim,
+            model,
             nominal,
             study_hash,
             folder,
@@ -144,7 +150,7 @@ impl Run {
         Context {
             surrogate: sur,
             nominal: &self.nominal,
-            errors: &self.study.errors,
+            model: &self.model,
             limits: &self.study.limits,
         }
     }

@@ -12,12 +12,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{AppError, io_fail};
+use crate::errors::ErrorModel;
 use crate::report::files::write_atomic;
 use crate::results::csv_format::{count, flag, force_n, length_m, length_mm};
 use crate::sim::Simulator;
 use crate::sim::filter::filtfilt;
-use crate::stats::sampling::sample_draws;
-use crate::study::ErrorSettings;
 use crate::surrogate::AffineSurrogate;
 
 /// File names.
@@ -76,17 +75,16 @@ pub(crate) fn write_section_files(
     Ok(())
 }
 
-/// Writes `profiles.csv` and `example_offsets.csv` for sample 0 of `errors` at `sigmas_mm`.
+/// Writes `profiles.csv` and `example_offsets.csv` for sample 0 of `model` at `sigmas_mm`.
 pub(crate) fn write_examples(
     dir: &Path,
     sim: &Simulator,
     sur: &AffineSurrogate,
-    errors: &ErrorSettings,
+    model: &ErrorModel,
     sigmas_mm: &[f64],
 ) -> Result<(), AppError> {
     let zeros = vec![0.0; sim.supports()];
-    let nk = sur.free_supports();
-    let z = sample_draws(errors, nk, 0);
+    let z = model.unit_offsets(0);
     let examples: Vec<Vec<f64>> = sigmas_mm
         .iter()
         .map(|&s| sur.full_offsets(&z.iter().map(|v| v * s * 1e-3).collect::<Vec<_>>()))

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{ModelError, Section, invalid};
+use crate::model::{ModelError, Section};
 use crate::study::{ClassRule, ClassSettings};
 
 /// Name of the implicit class of the supports in no listed class.
@@ -30,26 +30,13 @@ pub(crate) fn resolve(
     if settings.is_empty() {
         return Ok(Vec::new());
     }
+    crate::study::error_structure::check_class_supports(settings, section.supports())?;
     let free = section.free_supports();
     let mut taken = vec![false; section.supports()];
     let mut out = Vec::new();
-    for (i, c) in settings.iter().enumerate() {
+    for c in settings {
         let wanted = match (&c.supports, c.rule) {
-            (Some(s), _) => {
-                if let Some(&bad) = s.iter().find(|&&k| !free.contains(&k)) {
-                    return Err(invalid(
-                        &format!("errors.classes[{i}].supports"),
-                        bad as f64,
-                        &format!(
-                            "is not an interior support: use {} … {} (counted from 0 at the \
-                             section start; the end supports get no errors)",
-                            free.start,
-                            free.end - 1
-                        ),
-                    ));
-                }
-                s.clone()
-            }
+            (Some(s), _) => s.clone(),
             (None, Some(rule)) => by_rule(rule, section),
             (None, None) => Vec::new(),
         };

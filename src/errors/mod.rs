@@ -187,6 +187,11 @@ impl ErrorModel {
             .collect()
     }
 
+    /// The largest std of one free support's offset per unit σ.
+    pub fn largest_std(&self) -> f64 {
+        self.marginal_std().into_iter().fold(0.0, f64::max)
+    }
+
     /// Std of δᵢ − δᵢ₋₁ per unit σ for each pair of adjacent free supports (i = 1 … n − 1).
     pub fn adjacent_std(&self) -> Vec<f64> {
         let v = self.draw_variance();

@@ -3,6 +3,7 @@
 //! importance sampling for a tight `p_loss_max` included; without the confirmation Monte Carlo
 //! and the fits, which do not change σ*).
 
+use crate::errors::ErrorModel;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -75,10 +76,11 @@ pub fn evaluate_with(study: &Study, parts: &SharedParts) -> Result<Outcome, SimE
     let ind = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
     let (mean, std, max, min) = criteria.judged(&ind);
     let sur = AffineSurrogate::build(&sim);
+    let model = ErrorModel::new(&study.errors, &sim.rail.section)?;
     let ctx = Context {
         surrogate: &sur,
         nominal: &ind,
-        errors: &study.errors,
+        model: &model,
         limits: &study.limits,
     };
     let r = design(&ctx, &DesignSettings::layout(), &Silent);

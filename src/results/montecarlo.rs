@@ -1,6 +1,7 @@
 //! summary.json (the Monte Carlo of every σ), samples.csv, inputs.csv and the files of a running
 //! or interrupted Monte Carlo (what `--resume` continues from).
 
+use crate::errors::ErrorModel;
 use std::fmt::Write as _;
 use std::io::Write;
 
@@ -9,7 +10,6 @@ use serde::{Deserialize, Serialize};
 use super::csv_format::{count, flag, force_n, length_m, length_mm, probability};
 use super::{INDICATOR_UNITS, ResultHeader, Units, offset_mm, units};
 use crate::sim::Indicators;
-use crate::study::ErrorSettings;
 use crate::surrogate::montecarlo::{CaseSummary, sample_offsets};
 use crate::surrogate::{AffineSurrogate, CaseResult, Method, SampleMethod, SampleResult};
 
@@ -154,7 +154,7 @@ pub fn parse_exact_row(line: &str) -> Option<SampleResult> {
 pub fn write_inputs_csv(
     w: &mut impl Write,
     sur: &AffineSurrogate,
-    errors: &ErrorSettings,
+    model: &ErrorModel,
     sigmas: &[f64],
     n: usize,
 ) -> std::io::Result<()> {
@@ -167,7 +167,7 @@ pub fn write_inputs_csv(
     writeln!(w, "{s}")?;
     for &sigma in sigmas {
         for i in 0..n {
-            let d = sample_offsets(errors, sur.free_supports(), i, sigma);
+            let d = sample_offsets(model, i, sigma);
             let mut s = format!("{},{}", length_mm(sigma), count(i));
             for v in sur.full_offsets(&d) {
                 let _ = write!(s, ",{}", offset_mm(v));

@@ -180,6 +180,27 @@ pub(crate) fn check_classes(classes: &[ClassSettings]) -> Result<(), ModelError>
     Ok(())
 }
 
+/// Checks that every listed support of a class is an interior support of a section with
+/// `supports` supports (numbered from 0), naming the class key.
+pub fn check_class_supports(classes: &[ClassSettings], supports: usize) -> Result<(), ModelError> {
+    let free = 1..supports.saturating_sub(1);
+    for (i, c) in classes.iter().enumerate() {
+        if let Some(&bad) = c.supports.iter().flatten().find(|&&k| !free.contains(&k)) {
+            return Err(invalid(
+                &format!("errors.classes[{i}].supports"),
+                bad as f64,
+                &format!(
+                    "is not an interior support: use {} … {} (counted from 0 at the section \
+                     start; the end supports get no errors)",
+                    free.start,
+                    free.end.saturating_sub(1)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl AllocationSettings {
     /// Checks every field, naming the first offending key.
     pub fn validate(&self, classes: usize) -> Result<(), ModelError> {

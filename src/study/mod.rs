@@ -169,6 +169,10 @@ impl Study {
         self.contact.validate()?;
         self.run.validate()?;
         self.errors.validate()?;
+        error_structure::check_class_supports(
+            &self.errors.classes,
+            self.section.span_lengths()?.len() + 1,
+        )?;
         self.limits.validate()?;
         if let Some(s) = &self.spans {
             s.validate()?;

@@ -7,10 +7,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::affine::{AffineSurrogate, SampleMethod, SampleResult};
+use crate::errors::ErrorModel;
 use crate::progress::Observe;
-use crate::stats::sampling::{draw_std, sample_draws};
 use crate::stats::summary::{Distribution as Dist, clopper_pearson, describe};
-use crate::study::ErrorSettings;
 
 /// How samples are evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -27,8 +26,9 @@ pub enum Method {
 pub struct CaseResult {
     /// σ [mm].
     pub sigma_mm: f64,
-    /// Population standard deviation of the offset distribution sampled [mm]: σ times the
-    /// standard deviation of the standardised draws (1 for `normal`).
+    /// Population standard deviation of the offset distribution sampled [mm], of the support
+    /// with the largest: σ times the standard deviation of the standardised draws (1 for
+    /// `normal`), times √(1 + r²) with a long-wave part, times the largest ρ with classes.
     pub offset_std_mm: f64,
     /// One result per sample, ordered by sample id.
     pub samples: Vec<SampleResult>,
@@ -39,29 +39,25 @@ pub struct CaseResult {
 /// Samples evaluated together by one worker (one matrix product).
 const BATCH: usize = 64;
 
-/// Offsets [m] of the `nk` free supports that sample `i` applies at σ = `sigma_mm`: its
-/// standardised draws (stream (seed, i)) times σ. What [`run_case`] evaluates.
-pub fn sample_offsets(errors: &ErrorSettings, nk: usize, i: usize, sigma_mm: f64) -> Vec<f64> {
+/// Offsets [m] of the free supports that sample `i` applies at σ = `sigma_mm`: its unit offsets
+/// A·z (draws z from stream (seed, i)) times σ. What [`run_case`] evaluates.
+pub fn sample_offsets(model: &ErrorModel, i: usize, sigma_mm: f64) -> Vec<f64> {
     let sigma = sigma_mm * 1e-3;
-    sample_draws(errors, nk, i)
-        .iter()
-        .map(|v| v * sigma)
-        .collect()
+    model.unit_offsets(i).iter().map(|v| v * sigma).collect()
 }
 
 /// Runs `n` samples at σ = `sigma_mm`. `progress` is called with the number of samples just
 /// finished (from worker threads).
 pub fn run_case(
     sur: &AffineSurrogate,
-    errors: &ErrorSettings,
+    model: &ErrorModel,
     sigma_mm: f64,
     n: usize,
     method: Method,
     progress: &dyn Observe,
 ) -> CaseResult {
     let t0 = std::time::Instant::now();
-    let nk = sur.free_supports();
-    let draw = |i: usize| -> Vec<f64> { sample_offsets(errors, nk, i, sigma_mm) };
+    let draw = |i: usize| -> Vec<f64> { sample_offsets(model, i, sigma_mm) };
     let ids: Vec<usize> = (0..n).collect();
     let samples: Vec<SampleResult> = ids
         .par_chunks(BATCH)
@@ -83,7 +79,7 @@ pub fn run_case(
         .collect();
     CaseResult {
         sigma_mm,
-        offset_std_mm: sigma_mm * draw_std(errors.distribution, errors.truncation_sigmas),
+        offset_std_mm: sigma_mm * model.largest_std(),
         samples,
         elapsed_s: t0.elapsed().as_secs_f64(),
     }

@@ -15,9 +15,12 @@ use rand_distr::{Distribution as _, StandardNormal};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use std::borrow::Cow;
+
 use super::affine::AffineSurrogate;
 use super::rows::Batch;
 use super::section_rows::AffineRows;
+use crate::errors::ErrorModel;
 use crate::stats::normal::{inv_phi, phi};
 use crate::stats::sampling::standard_draws;
 use crate::study::Distribution;
@@ -37,9 +40,51 @@ pub enum RareLimit {
     Min(f64),
 }
 
-/// The half-spaces of one limit over the judged records: {z : c_t + σ·s·g_t·z ≤ 0}.
+/// Rows of the affine map over the standardised draws z of an error model (g_t·A), borrowed
+/// when A is the identity.
+struct DrawRows<'a> {
+    /// Record of the first row.
+    first: usize,
+    /// Nominal force at each row [N].
+    nominal: &'a [f64],
+    /// g_t·A [N/m], `[row][j]`.
+    g: Cow<'a, [f64]>,
+    /// Draws (columns).
+    m: usize,
+}
+
+impl<'a> DrawRows<'a> {
+    fn new(rows: AffineRows<'a>, model: &ErrorModel) -> Self {
+        DrawRows {
+            first: rows.first,
+            nominal: rows.nominal,
+            g: model.rows_over_draws(rows.g),
+            m: model.draws(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.nominal.len()
+    }
+
+    fn row(&self, i: usize) -> &[f64] {
+        &self.g[i * self.m..(i + 1) * self.m]
+    }
+
+    fn range(&self, range: std::ops::Range<usize>) -> DrawRows<'a> {
+        DrawRows {
+            first: self.first + range.start,
+            nominal: &self.nominal[range.clone()],
+            g: Cow::Owned(self.g[range.start * self.m..range.end * self.m].to_vec()),
+            m: self.m,
+        }
+    }
+}
+
+/// The half-spaces of one limit over the judged records: {z : c_t + σ·s·g_t·A·z ≤ 0}, z the
+/// standardised draws of the error model (δ = σ·A·z).
 pub struct HalfSpaces<'a> {
-    rows: AffineRows<'a>,
+    rows: DrawRows<'a>,
     /// c_t [N].
     c: Vec<f64>,
     /// s: +1 (loss, min) or −1 (max).
@@ -47,7 +92,7 @@ pub struct HalfSpaces<'a> {
     /// ‖g_t‖ [N/m].
     norm: Vec<f64>,
     /// Records before the judged range that decide contact (for the run-in check).
-    before: AffineRows<'a>,
+    before: DrawRows<'a>,
 }
 
 /// The estimate of one union probability at one σ.
@@ -132,14 +177,15 @@ impl<'a> StudyEvents<'a> {
     /// Loss always; max and min when the levels [N] are given.
     pub fn new(
         sur: &'a AffineSurrogate<'a>,
+        model: &ErrorModel,
         max_n: Option<f64>,
         min_n: Option<f64>,
         filtered: bool,
     ) -> Self {
         Self {
-            loss: HalfSpaces::new(sur, RareLimit::Loss, false),
-            max: max_n.map(|x| HalfSpaces::new(sur, RareLimit::Max(x), filtered)),
-            min: min_n.map(|x| HalfSpaces::new(sur, RareLimit::Min(x), filtered)),
+            loss: HalfSpaces::new(sur, model, RareLimit::Loss, false),
+            max: max_n.map(|x| HalfSpaces::new(sur, model, RareLimit::Max(x), filtered)),
+            min: min_n.map(|x| HalfSpaces::new(sur, model, RareLimit::Min(x), filtered)),
         }
     }
 
@@ -170,8 +216,13 @@ impl<'a> StudyEvents<'a> {
 
 impl<'a> HalfSpaces<'a> {
     /// The half-spaces of `limit` over the window records of `sur` (raw force, or the
-    /// filtered one for `Max` / `Min` when `filtered`).
-    pub fn new(sur: &'a AffineSurrogate<'a>, limit: RareLimit, filtered: bool) -> Self {
+    /// filtered one for `Max` / `Min` when `filtered`), in the draws of `model`.
+    pub fn new(
+        sur: &'a AffineSurrogate<'a>,
+        model: &ErrorModel,
+        limit: RareLimit,
+        filtered: bool,
+    ) -> Self {
         let (rows, c, sign) = match limit {
             RareLimit::Loss => {
                 let r = sur.window_rows(false);
@@ -186,6 +237,7 @@ impl<'a> HalfSpaces<'a> {
                 (r, r.nominal.iter().map(|f| f - x).collect(), 1.0)
             }
         };
+        let rows = DrawRows::new(rows, model);
         let norm = (0..rows.len())
             .map(|i| rows.row(i).iter().map(|g| g * g).sum::<f64>().sqrt())
             .collect();
@@ -204,22 +256,15 @@ impl<'a> HalfSpaces<'a> {
             c,
             sign,
             norm,
-            before,
+            before: DrawRows::new(before, model),
         }
     }
 
     /// The half-spaces of the records `range` (indices into the judged records) only: a
     /// smaller judged range (e.g. one record, whose probability is the closed form P_t).
     pub fn restricted(self, range: std::ops::Range<usize>) -> Self {
-        let nk = self.rows.nk;
-        let rows = AffineRows {
-            first: self.rows.first + range.start,
-            nominal: &self.rows.nominal[range.clone()],
-            g: &self.rows.g[range.start * nk..range.end * nk],
-            nk,
-        };
         Self {
-            rows,
+            rows: self.rows.range(range.clone()),
             c: self.c[range.clone()].to_vec(),
             sign: self.sign,
             norm: self.norm[range].to_vec(),
@@ -337,7 +382,7 @@ impl<'a> HalfSpaces<'a> {
         rng.set_stream(i);
         let u: f64 = rng.random::<f64>() * total;
         let t = cdf.partition_point(|&c| c < u).min(cdf.len() - 1);
-        let nk = self.rows.nk;
+        let nk = self.rows.m;
         let mut z: Vec<f64> = (0..nk).map(|_| StandardNormal.sample(&mut rng)).collect();
         // unit direction into the half-space: c + σ·s·g·z ≤ 0 ⇔ e·z ≥ τ, e = −s·g/‖g‖
         let g = self.rows.row(t);
@@ -360,7 +405,7 @@ impl<'a> HalfSpaces<'a> {
 
     /// How many of `zs` reach zero force at a record before the judged range.
     fn touch_before(&self, zs: &[Vec<f64>], sigma: f64) -> usize {
-        if self.before.is_empty() {
+        if self.before.len() == 0 {
             return 0;
         }
         holding(&self.before, self.before.nominal, sigma, zs)
@@ -373,7 +418,7 @@ impl<'a> HalfSpaces<'a> {
     /// standard normal draws of `seed` (stream i: the Monte Carlo's own draws) whose prediction
     /// reaches the limit at some record of the judged range.
     pub fn plain(&self, sigma: f64, n: usize, seed: u64) -> (u64, u64) {
-        let nk = self.rows.nk;
+        let nk = self.rows.m;
         let hits: u64 = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|ci| {
@@ -388,11 +433,11 @@ impl<'a> HalfSpaces<'a> {
 }
 
 /// For each z of `zs`, the rows i of `rows` with c[i] + s·(g_i·z) ≤ 0 (one batched product).
-fn holding(rows: &AffineRows, c: &[f64], s: f64, zs: &[Vec<f64>]) -> Vec<usize> {
+fn holding(rows: &DrawRows, c: &[f64], s: f64, zs: &[Vec<f64>]) -> Vec<usize> {
     let mut held = vec![0usize; zs.len()];
-    let mut batch = Batch::new(zs, rows.nk);
+    let mut batch = Batch::new(zs, rows.m);
     batch.for_each_row(
-        rows.g,
+        &rows.g,
         0..rows.len(),
         |_| 0.0,
         |r, row| {
@@ -417,7 +462,8 @@ mod tests {
         let m = crate::surrogate::short_test_settings();
         let sim = Simulator::new(&m).unwrap();
         let sur = AffineSurrogate::build(&sim);
-        let h = HalfSpaces::new(&sur, RareLimit::Loss, false);
+        let model = ErrorModel::new(&Default::default(), &sim.rail.section).unwrap();
+        let h = HalfSpaces::new(&sur, &model, RareLimit::Loss, false);
         let sigma = 5e-3;
         let r = h.estimate(sigma, 500, 7);
         assert!(r.estimate > 0.0);

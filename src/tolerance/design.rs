@@ -14,6 +14,7 @@ use super::loss_is::{LossIs, loss_by_importance_sampling, loss_row};
 use super::search::SigmaStar;
 use super::search_method::search;
 use super::thresholds::Thresholds;
+use crate::errors::ErrorModel;
 use crate::progress::Observe;
 use crate::sim::Indicators;
 use crate::stats::normal::two_sided_tail;
@@ -75,8 +76,8 @@ pub struct Context<'a> {
     pub surrogate: &'a AffineSurrogate<'a>,
     /// Window indicators of the nominal section.
     pub nominal: &'a Indicators,
-    /// The error model (`[errors]`).
-    pub errors: &'a ErrorSettings,
+    /// The error model of the section (`[errors]`).
+    pub model: &'a ErrorModel,
     /// The acceptance limits (`[limits]`).
     pub limits: &'a LimitSettings,
 }
@@ -230,7 +231,7 @@ pub fn design(
             let (star, thr) = exact_sigma_star(
                 ctx.surrogate,
                 &criteria,
-                ctx.errors,
+                ctx.model,
                 ctx.nominal,
                 settings.resolve,
                 obs,
@@ -286,7 +287,7 @@ fn answer(
     found: Found,
     confirmation: Option<Confirmation>,
 ) -> Design {
-    let e = ctx.errors;
+    let e = ctx.model.settings();
     let k = criteria.k_tolerance;
     let s = star.sigma_star;
     let (method, search_evaluations, search_direct, thr) = match found {
@@ -340,13 +341,14 @@ fn answer(
 
 /// The confirmation: an independent Monte Carlo at σ* [m] with seed + 1.
 fn confirm(ctx: &Context, criteria: &Criteria, sigma: f64, obs: &dyn Observe) -> Confirmation {
-    let mut errors = ctx.errors.clone();
-    errors.seed = ctx.errors.seed.wrapping_add(1);
-    let n = errors.samples;
+    let model = ctx
+        .model
+        .with_seed(ctx.model.settings().seed.wrapping_add(1));
+    let n = model.settings().samples;
     obs.start("confirmation", n);
     let case = run_case(
         ctx.surrogate,
-        &errors,
+        &model,
         sigma * 1e3,
         n,
         SampleEval::Surrogate,
@@ -354,7 +356,7 @@ fn confirm(ctx: &Context, criteria: &Criteria, sigma: f64, obs: &dyn Observe) ->
     );
     obs.finish();
     Confirmation {
-        seed: errors.seed,
+        seed: model.settings().seed,
         samples: n,
         sigma,
         direct_samples: case

@@ -5,9 +5,9 @@ use super::ToleranceError;
 use super::limits::Criteria;
 use super::search::{SigmaStar, sigma_star};
 use super::thresholds::{Thresholds, compute_thresholds, resolve_direct};
+use crate::errors::ErrorModel;
 use crate::progress::Observe;
 use crate::sim::Indicators;
-use crate::study::ErrorSettings;
 use crate::surrogate::AffineSurrogate;
 
 /// The largest σ a study accepts [m] (`errors.sigma_mm` ≤ 1000 mm).
@@ -54,14 +54,14 @@ fn optimistic(thr: &Thresholds, c: usize) -> Vec<f64> {
 pub fn exact_sigma_star(
     sur: &AffineSurrogate,
     criteria: &Criteria,
-    errors: &ErrorSettings,
+    model: &ErrorModel,
     nominal: &Indicators,
     resolve: Resolve,
     progress: &dyn Observe,
 ) -> Result<(SigmaStar, Thresholds), ToleranceError> {
-    let n = errors.samples;
+    let n = model.settings().samples;
     progress.start("thresholds", n);
-    let mut thr = compute_thresholds(sur, criteria, errors, n, progress);
+    let mut thr = compute_thresholds(sur, criteria, model, n, progress);
     progress.finish();
     let opt: Vec<Vec<f64>> = (0..criteria.list.len())
         .map(|c| optimistic(&thr, c))
@@ -95,7 +95,7 @@ pub fn exact_sigma_star(
         .filter(|s| s.needs_direct() && s.affine_until < cap)
         .count();
     progress.start("direct", todo);
-    resolve_direct(&mut thr, sur, criteria, errors, cap, progress);
+    resolve_direct(&mut thr, sur, criteria, model, cap, progress);
     progress.finish();
     let per: Vec<Vec<f64>> = (0..criteria.list.len()).map(|c| thr.of(c)).collect();
     let star = sigma_star(&per, criteria, nominal)?;

@@ -62,8 +62,8 @@ pub fn loss_by_importance_sampling(
     obs: &dyn Observe,
 ) -> Result<Option<LossIs>, ToleranceError> {
     let l = ctx.limits;
-    let n = ctx.errors.samples as u64;
-    if ctx.errors.distribution != Distribution::Normal
+    let n = ctx.model.settings().samples as u64;
+    if ctx.model.settings().distribution != Distribution::Normal
         || largest_admissible_count(n, l.p_loss_max, l.confidence).is_some()
     {
         return Ok(None);
@@ -71,10 +71,11 @@ pub fn loss_by_importance_sampling(
     obs.start("importance sampling", 0);
     let r = loss_sigma_star(
         ctx.surrogate,
+        ctx.model,
         l.p_loss_max,
         l.confidence,
         LOSS_IS_DRAWS,
-        ctx.errors.seed,
+        ctx.model.settings().seed,
     );
     obs.finish();
     let Some(r) = r else {
@@ -101,8 +102,12 @@ pub fn loss_by_importance_sampling(
 
 /// The loss row of `d`: estimate and one-sided bound by importance sampling just below σ*.
 pub fn loss_row(ctx: &Context, criteria: &Criteria, d: &mut Design) {
-    let h = HalfSpaces::new(ctx.surrogate, RareLimit::Loss, false);
-    let r = h.estimate(d.sigma_star * (1.0 - 1e-9), LOSS_IS_DRAWS, ctx.errors.seed);
+    let h = HalfSpaces::new(ctx.surrogate, ctx.model, RareLimit::Loss, false);
+    let r = h.estimate(
+        d.sigma_star * (1.0 - 1e-9),
+        LOSS_IS_DRAWS,
+        ctx.model.settings().seed,
+    );
     let z = inv_phi(criteria.confidence);
     if let Some(c) = d.criteria.iter_mut().find(|c| c.name == "loss") {
         c.estimate = r.estimate;

@@ -5,6 +5,7 @@
 //! within `p_loss_max`. The draws are common random numbers across σ; the bound grows with σ
 //! (tested on the paper study), and bisection finds where it crosses the limit.
 
+use crate::errors::ErrorModel;
 use serde::Serialize;
 
 use crate::stats::normal::inv_phi;
@@ -35,12 +36,13 @@ pub struct LossSigmaStar {
 /// draws of `seed` per σ. None when even 1 m keeps the bound within `p_max`.
 pub fn loss_sigma_star(
     sur: &AffineSurrogate,
+    model: &ErrorModel,
     p_max: f64,
     confidence: f64,
     draws: usize,
     seed: u64,
 ) -> Option<LossSigmaStar> {
-    let h = HalfSpaces::new(sur, RareLimit::Loss, false);
+    let h = HalfSpaces::new(sur, model, RareLimit::Loss, false);
     let z = inv_phi(confidence);
     let mut evaluations = 0;
     let mut at = |sigma: f64| {

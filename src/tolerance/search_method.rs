@@ -18,10 +18,10 @@ pub const SEARCH_TOL: f64 = 1e-6;
 /// Failing count of every criterion over the study's Monte Carlo at σ [m], and the samples
 /// simulated directly.
 fn failing_counts(ctx: &Context, criteria: &Criteria, sigma: f64) -> (Vec<u64>, usize) {
-    let n = ctx.errors.samples;
+    let n = ctx.model.settings().samples;
     let case = run_case(
         ctx.surrogate,
-        ctx.errors,
+        ctx.model,
         sigma * 1e3,
         n,
         Method::Surrogate,
@@ -49,7 +49,7 @@ fn precheck(ctx: &Context, criteria: &Criteria) -> Result<(), ToleranceError> {
             } else {
                 f64::INFINITY
             };
-            vec![t; ctx.errors.samples]
+            vec![t; ctx.model.settings().samples]
         })
         .collect();
     match sigma_star(&pre, criteria, ctx.nominal) {
@@ -62,7 +62,7 @@ fn precheck(ctx: &Context, criteria: &Criteria) -> Result<(), ToleranceError> {
             ..
         }) => Err(ToleranceError::Uncertifiable {
             exact_would_answer: limit == "limits.p_loss_max"
-                && ctx.errors.distribution == Distribution::Normal,
+                && ctx.model.settings().distribution == Distribution::Normal,
             limit,
             p,
             samples,
@@ -80,7 +80,7 @@ pub fn search(
     criteria: &Criteria,
     obs: &dyn Observe,
 ) -> Result<(SigmaStar, usize, usize), ToleranceError> {
-    let n = ctx.errors.samples as u64;
+    let n = ctx.model.settings().samples as u64;
     precheck(ctx, criteria)?;
     obs.start("search", 0);
     let eval = |sigma: f64| {

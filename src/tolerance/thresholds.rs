@@ -17,8 +17,8 @@ use serde::Serialize;
 
 use super::direct_threshold::{offsets_at, probe_sigmas, resolve_sample};
 use super::limits::{Criteria, Criterion};
+use crate::errors::ErrorModel;
 use crate::progress::Observe;
-use crate::study::ErrorSettings;
 use crate::surrogate::{AffineMoments, AffineSurrogate, Levels, SampleMethod, Touches};
 
 /// How a sample's thresholds were obtained.
@@ -165,25 +165,21 @@ const DIRECT_TOL: f64 = 1e-6;
 const PROBE_CHUNK: usize = 32;
 const PROBE_LANES: usize = 8;
 
-/// Standardised draws z of sample `i` of the study's error model.
-pub use crate::stats::sampling::sample_draws as draws;
-
 /// Affine thresholds of samples 0..n, in parallel over batches; `progress.inc` after each batch.
 pub fn compute_thresholds(
     sur: &AffineSurrogate,
     criteria: &Criteria,
-    errors: &ErrorSettings,
+    model: &ErrorModel,
     n: usize,
     progress: &dyn Observe,
 ) -> Thresholds {
-    let nk = sur.free_supports();
     let moments = sur.window_moments(criteria.filtered);
     let lv = levels(criteria);
     let ids: Vec<usize> = (0..n).collect();
     let samples: Vec<SampleThresholds> = ids
         .par_chunks(BATCH)
         .flat_map_iter(|chunk| {
-            let zs: Vec<Vec<f64>> = chunk.iter().map(|&i| draws(errors, nk, i)).collect();
+            let zs: Vec<Vec<f64>> = chunk.iter().map(|&i| model.unit_offsets(i)).collect();
             let touches = sur.first_touches(&zs, lv);
             let out: Vec<SampleThresholds> = zs
                 .iter()
@@ -230,11 +226,10 @@ pub fn resolve_direct(
     thr: &mut Thresholds,
     sur: &AffineSurrogate,
     criteria: &Criteria,
-    errors: &ErrorSettings,
+    model: &ErrorModel,
     cap: f64,
     progress: &dyn Observe,
 ) {
-    let nk = sur.free_supports();
     let todo: Vec<usize> = thr
         .samples
         .iter()
@@ -247,7 +242,7 @@ pub fn resolve_direct(
     let resolved: Vec<(usize, Vec<f64>, usize)> = todo
         .par_chunks(PROBE_CHUNK)
         .flat_map_iter(|chunk| {
-            let zs: Vec<Vec<f64>> = chunk.iter().map(|&i| draws(errors, nk, i)).collect();
+            let zs: Vec<Vec<f64>> = chunk.iter().map(|&i| model.unit_offsets(i)).collect();
             let ds: Vec<Vec<f64>> = chunk
                 .iter()
                 .zip(&zs)

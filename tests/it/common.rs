@@ -196,10 +196,11 @@ pub fn design_of(study: &ocrtol::study::Study) -> ocrtol::tolerance::Design {
     let sim = ocrtol::sim::Simulator::new(&study.model()).unwrap();
     let nominal = sim.indicators(&sim.simulate_offsets(&vec![0.0; sim.supports()]).force);
     let sur = ocrtol::surrogate::AffineSurrogate::build(&sim);
+    let model = ocrtol::errors::ErrorModel::new(&study.errors, &sim.rail.section).unwrap();
     let ctx = Context {
         surrogate: &sur,
         nominal: &nominal,
-        errors: &study.errors,
+        model: &model,
         limits: &study.limits,
     };
     design(

@@ -34,9 +34,10 @@ fn twenty_random_failing_sections_get_plans_that_hold() {
         seed: 20240611,
         ..Default::default()
     };
+    let model = ocrtol::errors::ErrorModel::new(&errors, &sim.rail.section).unwrap();
     let (mut failing, mut worst) = (0, 0.0f64);
     for i in 0..400 {
-        let d = sample_offsets(&errors, nk, i, 10.0);
+        let d = sample_offsets(&model, i, 10.0);
         if plan::verdict(&sur, &limits, &d).pass {
             continue;
         }

@@ -35,7 +35,8 @@ fn importance_sampling_agrees_with_plain_monte_carlo_and_bounds_paper_scale() {
 fn check(is_draws: usize, plain: usize) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
     let sur = AffineSurrogate::build(&sim);
-    let h = HalfSpaces::new(&sur, RareLimit::Loss, false);
+    let model = ocrtol::errors::ErrorModel::new(&Default::default(), &sim.rail.section).unwrap();
+    let h = HalfSpaces::new(&sur, &model, RareLimit::Loss, false);
 
     let r = h.estimate(12.5e-3, is_draws, SEED);
     let (k, n) = h.plain(12.5e-3, plain, 7);

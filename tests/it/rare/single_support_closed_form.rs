@@ -23,6 +23,7 @@ use ocrtol::surrogate::rare::{HalfSpaces, RareLimit};
 fn one_free_support_union_and_one_record_closed_forms() {
     let sim = Simulator::new(&one_free_support()).unwrap();
     let sur = AffineSurrogate::build(&sim);
+    let model = ocrtol::errors::ErrorModel::new(&Default::default(), &sim.rail.section).unwrap();
     assert_eq!(sur.free_supports(), 1);
     let rows = sur.window_rows(false);
     for sigma in [0.02, 0.03, 0.04] {
@@ -37,7 +38,7 @@ fn one_free_support_union_and_one_record_closed_forms() {
             }
         }
         let exact = phi(a) + phi(-b);
-        let h = HalfSpaces::new(&sur, RareLimit::Loss, false);
+        let h = HalfSpaces::new(&sur, &model, RareLimit::Loss, false);
         let r = h.estimate(sigma, 100_000, 11);
         eprintln!(
             "σ = {} mm: IS {:.5e} ± {:.1e}, closed form {exact:.5e}, bounds {:?}",
@@ -55,7 +56,7 @@ fn one_free_support_union_and_one_record_closed_forms() {
         // one record: the half-space with the largest probability
         let p = h.probabilities(sigma);
         let t = (0..p.len()).max_by(|&i, &j| p[i].total_cmp(&p[j])).unwrap();
-        let one = HalfSpaces::new(&sur, RareLimit::Loss, false).restricted(t..t + 1);
+        let one = HalfSpaces::new(&sur, &model, RareLimit::Loss, false).restricted(t..t + 1);
         let r1 = one.estimate(sigma, 1000, 3);
         let pt = phi(-rows.nominal[t] / (sigma * rows.row(t)[0].abs()));
         assert!(

@@ -33,10 +33,12 @@ fn importance_sampling_sigma_star_is_where_plain_counts_cross_the_limit_paper_sc
 fn check(is_draws: usize, plain: usize) {
     let sim = Simulator::new(&ModelSettings::default()).unwrap();
     let sur = AffineSurrogate::build(&sim);
+    let model = ocrtol::errors::ErrorModel::new(&Default::default(), &sim.rail.section).unwrap();
     let p_max = 1e-3;
-    let r = loss_sigma_star(&sur, p_max, 0.95, is_draws, 20240611).expect("a crossing below 1 m");
+    let r = loss_sigma_star(&sur, &model, p_max, 0.95, is_draws, 20240611)
+        .expect("a crossing below 1 m");
     assert!(r.upper_bound <= p_max, "{r:?}");
-    let h = HalfSpaces::new(&sur, RareLimit::Loss, false);
+    let h = HalfSpaces::new(&sur, &model, RareLimit::Loss, false);
     for (f, below) in [(0.95, true), (1.05, false)] {
         let (k, n) = h.plain(f * r.sigma_star, plain, 7);
         let p = k as f64 / n as f64;

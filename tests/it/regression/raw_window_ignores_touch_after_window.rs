@@ -35,7 +35,8 @@ fn raw_window_is_affine_until_the_first_touch_before_the_window() {
         samples: n,
         ..Default::default()
     };
-    let thr = compute_thresholds(&sur, &criteria, &errors, n, &ocrtol::progress::Silent);
+    let model = ocrtol::errors::ErrorModel::new(&errors, &sim.rail.section).unwrap();
+    let thr = compute_thresholds(&sur, &criteria, &model, n, &ocrtol::progress::Silent);
     let raw = sur.window_moments(false);
     let mut checked = 0;
     for (i, (z, t)) in zs.iter().zip(&touches).enumerate() {

@@ -17,13 +17,13 @@
 //! (e) resolving only up to the overall optimistic bound (`Resolve::Binding`, `ocrtol spans`)
 //! gives the same σ* within the direct search's 1 µm and the same active limit.
 
+use ocrtol::errors::ErrorModel;
 use ocrtol::progress::Silent;
 use ocrtol::sim::{ModelSettings, Simulator};
 use ocrtol::stats::summary::upper_bound_one_sided;
 use ocrtol::study::{ErrorSettings, LimitSettings};
 use ocrtol::surrogate::{AffineSurrogate, Method, run_case};
 use ocrtol::tolerance::root_search::search_sigma_star;
-use ocrtol::tolerance::thresholds::draws;
 use ocrtol::tolerance::{Criteria, Resolve, ThresholdMethod, exact_sigma_star};
 
 #[test]
@@ -54,10 +54,11 @@ fn check(samples: usize, seed: u64, min_direct: usize) {
         ..Default::default()
     };
     let n = errors.samples;
+    let model = ErrorModel::new(&errors, &sim.rail.section).unwrap();
     let (star, thr) = exact_sigma_star(
         &sur,
         &criteria,
-        &errors,
+        &model,
         &nominal,
         Resolve::EveryLimit,
         &Silent,
@@ -70,15 +71,8 @@ fn check(samples: usize, seed: u64, min_direct: usize) {
     // `ocrtol spans` resolves only up to the overall optimistic bound: the same σ* (within
     // the direct root search's 1 µm; bit for bit when σ* is an affine threshold) and active
     // limit, with at most as many direct samples
-    let (bind, tb) = exact_sigma_star(
-        &sur,
-        &criteria,
-        &errors,
-        &nominal,
-        Resolve::Binding,
-        &Silent,
-    )
-    .unwrap();
+    let (bind, tb) =
+        exact_sigma_star(&sur, &criteria, &model, &nominal, Resolve::Binding, &Silent).unwrap();
     eprintln!(
         "binding only: σ* {:.9} mm, {} direct samples ({} runs)",
         bind.sigma_star * 1e3,
@@ -89,7 +83,7 @@ fn check(samples: usize, seed: u64, min_direct: usize) {
     assert_eq!(bind.active, star.active);
     assert!(tb.direct_samples <= thr.direct_samples);
     let counts = |sigma: f64| -> Vec<u64> {
-        let case = run_case(&sur, &errors, sigma * 1e3, n, Method::Surrogate, &Silent);
+        let case = run_case(&sur, &model, sigma * 1e3, n, Method::Surrogate, &Silent);
         criteria.failing(case.samples.iter().map(|r| &r.indicators))
     };
     let search = search_sigma_star(&counts, n as u64, &criteria, 5e-3, 1e-6).unwrap();
@@ -123,13 +117,12 @@ fn check(samples: usize, seed: u64, min_direct: usize) {
     assert!(!ok(&above), "every limit still holds just above σ*");
 
     // (c) per-sample thresholds against direct simulation
-    let nk = sur.free_supports();
     let mut checked = 0;
     for (i, s) in thr.samples.iter().take(20).enumerate() {
         if s.method != ThresholdMethod::Exact {
             continue;
         }
-        let z = draws(&errors, nk, i);
+        let z = model.unit_offsets(i);
         for (c, &(crit, _)) in criteria.list.iter().enumerate() {
             let t = s.sigma[c];
             if !(t.is_finite() && 1.01 * t < s.affine_until) {
@@ -158,7 +151,7 @@ fn check(samples: usize, seed: u64, min_direct: usize) {
 
     // (d) thresholds resolved by direct simulation
     let direct_run = |i: usize, sigma: f64| {
-        let z = draws(&errors, nk, i);
+        let z = model.unit_offsets(i);
         sur.direct(&z.iter().map(|v| v * sigma).collect::<Vec<_>>())
     };
     let (mut bracketed, mut passing) = (0, 0);

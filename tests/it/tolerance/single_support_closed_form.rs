@@ -68,7 +68,7 @@ fn single_support_loss_probability_closed_form() {
     };
     let n = errors.samples as f64;
     let se = (p * (1.0 - p) / n).sqrt();
-    let nk = sur.free_supports();
+    let model = ocrtol::errors::ErrorModel::new(&errors, &sim.rail.section).unwrap();
     for judged in [JudgedIndicators::Raw, JudgedIndicators::Filtered] {
         let criteria = Criteria::new(&LimitSettings {
             p_loss_max: p,
@@ -78,7 +78,7 @@ fn single_support_loss_probability_closed_form() {
         let (star, thr) = exact_sigma_star(
             &sur,
             &criteria,
-            &errors,
+            &model,
             &nominal,
             Resolve::EveryLimit,
             &Silent,
@@ -108,7 +108,7 @@ fn single_support_loss_probability_closed_form() {
             if t.method != want || !si.is_finite() {
                 continue;
             }
-            let z = ocrtol::tolerance::thresholds::draws(&errors, nk, i)[0];
+            let z = model.unit_offsets(i)[0];
             assert!(
                 !loses(0.99 * si * z) && loses(1.01 * si * z),
                 "{judged:?}, sample {i}: σᵢ = {si}"

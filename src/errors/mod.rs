@@ -187,6 +187,35 @@ impl ErrorModel {
             .collect()
     }
 
+    /// The model in words, e.g. `independent`, `exponential correlation, ℓ = 16 m`,
+    /// `short-wave σ + long-wave 3 × σ (ℓ = 50 m)`, with `; 2 support classes` when it has them.
+    pub fn describe(&self) -> String {
+        let e = &self.settings;
+        let mut s = match (e.correlation, e.correlation_length_m) {
+            (Correlation::Exponential, Some(l)) => {
+                format!("exponential correlation, ℓ = {} m", crate::units::short(l))
+            }
+            _ => "independent".to_string(),
+        };
+        if let Some(l) = &e.long_wave {
+            s = format!(
+                "{} short-wave σ + long-wave {} × σ (ℓ = {} m)",
+                s,
+                crate::units::short(l.sigma_ratio),
+                crate::units::short(l.correlation_length_m)
+            );
+        }
+        if !self.classes.is_empty() {
+            s = format!("{s}; {} support classes", self.classes.len());
+        }
+        s
+    }
+
+    /// Whether the model is the paper case: independent, no long-wave part, no classes.
+    pub fn is_independent(&self) -> bool {
+        !self.settings.is_correlated() && self.classes.is_empty()
+    }
+
     /// The largest std of one free support's offset per unit σ.
     pub fn largest_std(&self) -> f64 {
         self.marginal_std().into_iter().fold(0.0, f64::max)

@@ -14,11 +14,10 @@ use super::loss_is::{LossIs, loss_by_importance_sampling, loss_row};
 use super::search::SigmaStar;
 use super::search_method::search;
 use super::thresholds::Thresholds;
-use crate::errors::ErrorModel;
+use crate::errors::{ErrorModel, Specification};
 use crate::progress::Observe;
 use crate::sim::Indicators;
 use crate::stats::normal::two_sided_tail;
-use crate::stats::sampling::draw_std;
 use crate::stats::summary::upper_bound_one_sided;
 use crate::study::{Distribution, ErrorSettings, LimitSettings};
 use crate::surrogate::{AffineSurrogate, Method as SampleEval, SampleMethod, run_case};
@@ -161,9 +160,17 @@ pub struct Design {
     /// The tolerance to specify, ± k·σ* [m].
     #[serde(rename = "tolerance_mm", with = "crate::units::mm")]
     pub tolerance: f64,
-    /// Population standard deviation of the offsets sampled at σ* [m] (σ* for `normal`).
+    /// Population standard deviation of the offsets sampled at σ* [m], of the support with the
+    /// largest (σ* for independent `normal` errors; σ*·√(1 + r²) with a long-wave part).
     #[serde(rename = "offset_std_at_sigma_star_mm", with = "crate::units::mm")]
     pub offset_std_at_sigma_star: f64,
+    /// The error model, in words (`independent` for the paper case).
+    #[serde(default)]
+    pub error_model: String,
+    /// What to specify at σ*: ±T_abs from the design height, ±T_adj between adjacent
+    /// supports, and per support class.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub specification: Option<Specification>,
     /// Study key of the binding limit.
     pub active_limit: String,
     /// Every criterion just below σ*.
@@ -308,7 +315,9 @@ fn answer(
         sigma_star: s,
         k_tolerance: k,
         tolerance: k * s,
-        offset_std_at_sigma_star: s * draw_std(e.distribution, e.truncation_sigmas),
+        offset_std_at_sigma_star: s * ctx.model.largest_std(),
+        error_model: ctx.model.describe(),
+        specification: Some(ctx.model.specification(s, k)),
         active_limit: star.criteria[star.active].criterion.key().into(),
         criteria: star
             .criteria

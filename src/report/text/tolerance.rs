@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 use super::count;
+use crate::errors::Specification;
 use crate::results::tolerance::ToleranceFile;
 use crate::tolerance::Design;
 use crate::tolerance::search_method::SEARCH_TOL;
@@ -34,13 +35,23 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
         r.sigma_star * 1e3,
         r.active_limit
     );
-    let _ = writeln!(
-        t,
-        "tolerance to specify   ±{:.1} mm  (k = {} × σ*; a support installed with σ* falls outside it with probability {:.2e})",
-        r.tolerance * 1e3,
-        r.k_tolerance,
-        r.p_support_outside_tolerance
-    );
+    match r
+        .specification
+        .as_ref()
+        .filter(|_| r.error_model != "independent")
+    {
+        Some(spec) => t.push_str(&specification_lines(&r.error_model, spec)),
+        None => {
+            let _ = writeln!(
+                t,
+                "tolerance to specify   ±{:.1} mm  (k = {} × σ*; a support installed with σ* falls \
+                 outside it with probability {:.2e})",
+                r.tolerance * 1e3,
+                r.k_tolerance,
+                r.p_support_outside_tolerance
+            );
+        }
+    }
     if let Some(l) = &r.loss_importance_sampling {
         let _ = writeln!(t, "{}", l.reason);
         let _ = writeln!(
@@ -183,4 +194,47 @@ fn run_lines(f: &ToleranceFile, t: &mut String) {
         .map(|p| format!("{} {:.1} s", p.phase, p.seconds))
         .collect();
     let _ = writeln!(t, "time by phase: {}", phases.join(", "));
+}
+
+/// The error model and what to specify under it (a structured model only: for independent
+/// errors the ±k·σ* line says it all).
+fn specification_lines(model: &str, s: &Specification) -> String {
+    let what = if s.long_wave_sigma_mm > 0.0 {
+        "the std of the short-wave part"
+    } else if !s.classes.is_empty() {
+        "the std of a support of ratio ρ = 1"
+    } else {
+        "every support's std"
+    };
+    let mut t = format!("error model            {model}; σ* is {what}\n");
+    let _ = writeln!(
+        t,
+        "specify (k = {})        ±{:.1} mm from the design height (largest std {:.3} mm), ±{:.1} mm \
+         between adjacent supports (std of the difference {:.3} mm, across a {} m span)",
+        s.k,
+        s.tolerance_abs_mm,
+        s.absolute_std_mm,
+        s.tolerance_adj_mm,
+        s.adjacent_std_mm,
+        crate::units::short(s.adjacent_span_m)
+    );
+    if s.long_wave_sigma_mm > 0.0 {
+        let _ = writeln!(
+            t,
+            "                       long-wave std r·σ* = {:.3} mm",
+            s.long_wave_sigma_mm
+        );
+    }
+    for c in &s.classes {
+        let _ = writeln!(
+            t,
+            "  class {:<16} {:>3} supports, ρ = {:<6} std {:.3} mm, ±{:.1} mm",
+            c.name,
+            c.supports,
+            crate::units::short(c.sigma_ratio),
+            c.std_mm,
+            c.tolerance_mm
+        );
+    }
+    t
 }

@@ -8,6 +8,7 @@ mod common;
 mod asbuilt;
 mod cli;
 mod docs;
+mod errors;
 mod files;
 mod layers;
 mod physics;

@@ -124,4 +124,88 @@ fn single_support_loss_probability_closed_form() {
             "{judged:?}: P(σ*) = {p_star}"
         );
     }
+    rays_of_the_structured_models(&sur, &sim, &errors, p, &|s: f64| p_of(s), sigma_exact);
+}
+
+/// Issue 22: along any ray δ = σ·A·z the one free support's offset is σ·s·(a standard normal),
+/// s = ‖row of A‖ (√(1 + r²) with a long-wave part of ratio r, ρ for a class of ratio ρ, 1 for an
+/// exponential correlation), so P(loss | σ) = P₁(s·σ) with P₁ the closed form above and the exact
+/// answer is σ_exact / s. Goal: for each ray, the tool's σ* lies below σ_exact / s and its true
+/// probability P₁(s·σ*) within 4 standard errors below p_loss_max (as above, raw force).
+fn rays_of_the_structured_models(
+    sur: &AffineSurrogate,
+    sim: &Simulator,
+    errors: &ErrorSettings,
+    p: f64,
+    p_of: &dyn Fn(f64) -> f64,
+    sigma_exact: f64,
+) {
+    use ocrtol::study::{ClassSettings, Correlation, LongWaveSettings};
+    let long = |r: f64| LongWaveSettings {
+        sigma_ratio: r,
+        correlation_length_m: 50.0,
+        frontier_ratios: vec![0.0],
+    };
+    let rays: [(&str, ErrorSettings, f64); 3] = [
+        (
+            "long-wave r = 2",
+            ErrorSettings {
+                long_wave: Some(long(2.0)),
+                ..errors.clone()
+            },
+            5f64.sqrt(),
+        ),
+        (
+            "class ρ = 0.5",
+            ErrorSettings {
+                classes: vec![ClassSettings {
+                    name: "middle".into(),
+                    supports: Some(vec![1]),
+                    rule: None,
+                    sigma_ratio: 0.5,
+                }],
+                ..errors.clone()
+            },
+            0.5,
+        ),
+        (
+            "exponential ℓ = 16 m",
+            ErrorSettings {
+                correlation: Correlation::Exponential,
+                correlation_length_m: Some(16.0),
+                ..errors.clone()
+            },
+            1.0,
+        ),
+    ];
+    let n = errors.samples as f64;
+    let se = (p * (1.0 - p) / n).sqrt();
+    let criteria = Criteria::new(&LimitSettings {
+        p_loss_max: p,
+        ..Default::default()
+    });
+    let nominal = sim.indicators(&sim.simulate_offsets(&[0.0; 3]).force);
+    for (name, e, scale) in rays {
+        let model = ocrtol::errors::ErrorModel::new(&e, &sim.rail.section).unwrap();
+        let (star, _) = exact_sigma_star(
+            sur,
+            &criteria,
+            &model,
+            &nominal,
+            Resolve::EveryLimit,
+            &Silent,
+        )
+        .unwrap();
+        let p_star = p_of(scale * star.sigma_star);
+        eprintln!(
+            "{name}: exact σ {:.4} mm, tool σ* {:.4} mm, true P {p_star:.5}",
+            sigma_exact / scale * 1e3,
+            star.sigma_star * 1e3
+        );
+        assert!(star.sigma_star < sigma_exact / scale, "{name}");
+        assert!(
+            p_star > p - 4.0 * se && p_star < p,
+            "{name}: P(σ*) = {p_star}"
+        );
+    }
 }

@@ -70,6 +70,10 @@ pub struct ToleranceArgs {
     /// Exact thresholds (default) or root search.
     #[arg(long, value_enum, default_value_t = tolerance::Method::Exact)]
     pub method: tolerance::Method,
+    /// Also σ* along each ratio of `[errors.long_wave] frontier_ratios` (frontier.csv, the
+    /// report's frontier figure).
+    #[arg(long)]
+    pub frontier: bool,
     /// Output, threads, report.
     #[command(flatten)]
     pub run: RunArgs,

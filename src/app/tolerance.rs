@@ -9,8 +9,11 @@ use super::run::{Run, RunSpec};
 use super::{AppError, io_fail, write_json};
 use crate::report::files::write_atomic;
 use crate::results::tolerance::{
-    CURVES, THRESHOLDS, TOLERANCE, ToleranceFile, curves_csv, thresholds_csv, tolerance_units,
+    CURVES, FRONTIER, THRESHOLDS, TOLERANCE, ToleranceFile, curves_csv, frontier_csv,
+    thresholds_csv, tolerance_units,
 };
+use crate::tolerance::allocation::allocate;
+use crate::tolerance::frontier::{NEEDS_LONG_WAVE, frontier};
 use crate::study::Study;
 use crate::surrogate::AffineSurrogate;
 use crate::tolerance::{Criteria, DesignSettings, Method, design};
@@ -30,6 +33,8 @@ pub struct TolOptions {
     pub report: bool,
     /// Replace the finished result of a different study in the output folder.
     pub force: bool,
+    /// σ* along every long-wave ratio (`--frontier`).
+    pub frontier: bool,
 }
 
 /// Memory a tolerance run takes per sample [bytes], measured (docs/performance.md): the
@@ -57,16 +62,29 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
             serde_json::to_value(o.method).expect("method serialises"),
         )],
     };
+    if o.frontier && study.errors.long_wave.is_none() {
+        return Err(AppError::BadInput(NEEDS_LONG_WAVE.into()));
+    }
     let run = Run::new(study, &spec, &bars)?;
     let sur = run.surrogate(&bars);
-    let d = design(
-        &run.context(&sur),
-        &DesignSettings::tolerance(o.method),
-        &bars,
-    )?;
+    let ctx = run.context(&sur);
+    let d = design(&ctx, &DesignSettings::tolerance(o.method), &bars)?;
+    let frontier = if o.frontier {
+        frontier(&ctx, &bars)
+    } else {
+        None
+    };
+    let allocation = match &run.study.errors.allocation {
+        Some(a) => Some(allocate(&ctx, a.max_ratio, &bars).map_err(|e| {
+            AppError::BadInput(format!("errors.allocation: {e}"))
+        })?),
+        None => None,
+    };
     let file = ToleranceFile {
         header: run.header(tolerance_units()),
         design: d,
+        frontier,
+        allocation,
         elapsed_s: t0.elapsed().as_secs_f64(),
         phases_s: bars.phases(),
     };
@@ -89,8 +107,12 @@ fn write(run: &Run, sur: &AffineSurrogate, file: &ToleranceFile) -> Result<(), A
         let text = curves_csv(c, &criteria, d.samples as u64, f);
         write_atomic(&p, text.as_bytes()).map_err(io_fail(&p))?;
     }
+    if let Some(f) = &file.frontier {
+        let p = work.join(FRONTIER);
+        write_atomic(&p, frontier_csv(f).as_bytes()).map_err(io_fail(&p))?;
+    }
     write_json(&work.join(TOLERANCE), file)?;
-    run.folder.finish(TOLERANCE, &[THRESHOLDS, CURVES])
+    run.folder.finish(TOLERANCE, &[THRESHOLDS, CURVES, FRONTIER])
 }
 
 /// `ocrtol tolerance`: runs, prints the answer (table or JSON), writes the report.
@@ -104,6 +126,7 @@ pub fn command(a: &crate::cli::ToleranceArgs, quiet: bool) -> Result<(), AppErro
         out: a.run.out.clone(),
         progress: !a.run.json && !quiet,
         report: !a.run.no_report,
+        frontier: a.frontier,
     };
     let (r, dir) = tolerance(&s, &opts)?;
     if a.run.json {

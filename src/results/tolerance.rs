@@ -9,6 +9,8 @@ use super::{INDICATOR_UNITS, Phase, ResultHeader, Units, units};
 use crate::stats::summary::upper_bound_one_sided;
 use crate::tolerance::curves::{Curves, Fits};
 use crate::tolerance::fit::QuantileFit;
+use crate::tolerance::allocation::Allocation;
+use crate::tolerance::frontier::Frontier;
 use crate::tolerance::{Criteria, Design, Thresholds};
 
 /// File names of a tolerance run.
@@ -17,6 +19,8 @@ pub const TOLERANCE: &str = "tolerance.json";
 pub const THRESHOLDS: &str = "thresholds.csv";
 /// The curves over σ.
 pub const CURVES: &str = "curves.csv";
+/// The frontier (`--frontier`).
+pub const FRONTIER: &str = "frontier.csv";
 
 /// tolerance.json (and the `--json` output).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,6 +31,12 @@ pub struct ToleranceFile {
     /// The answer.
     #[serde(flatten)]
     pub design: Design,
+    /// σ* along each long-wave ratio (`--frontier`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frontier: Option<Frontier>,
+    /// The allocation of σ between the support classes (`[errors.allocation]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub allocation: Option<Allocation>,
     /// Wall time [s].
     pub elapsed_s: f64,
     /// Wall time of each phase [s], in the order they ran.
@@ -73,6 +83,33 @@ pub fn tolerance_units() -> Units {
         ("solve_time_s", "s"),
         ("elapsed_s", "s"),
         ("seconds", "s"),
+        ("error_model", "-"),
+        ("specification", "-"),
+        ("long_wave_sigma_mm", "mm"),
+        ("absolute_std_mm", "mm"),
+        ("adjacent_std_mm", "mm"),
+        ("adjacent_span_m", "m"),
+        ("k", "-"),
+        ("tolerance_abs_mm", "mm"),
+        ("tolerance_adj_mm", "mm"),
+        ("classes", "-"),
+        ("name", "-"),
+        ("supports", "-"),
+        ("sigma_ratio", "-"),
+        ("std_mm", "mm"),
+        ("frontier", "-"),
+        ("correlation_length_m", "m"),
+        ("ratio", "-"),
+        ("active_limit", "-"),
+        ("no_answer", "-"),
+        ("allocation", "-"),
+        ("objective", "-"),
+        ("reference", "-"),
+        ("common_sigma_mm", "mm"),
+        ("objective_value", "log mm (Σ supports × ln(σ / 1 mm))"),
+        ("common_objective_value", "log mm (Σ supports × ln(σ / 1 mm))"),
+        ("geometric_mean_gain", "-"),
+        ("search", "-"),
     ]));
     u
 }
@@ -141,6 +178,31 @@ pub fn curves_csv(c: &Curves, criteria: &Criteria, n: u64, f: &Fits) -> String {
             qf(&f.std_p50),
             qf(&f.std_p95),
             flag(c.exact[j])
+        );
+    }
+    s
+}
+
+/// frontier.csv: one row per ratio r, σ* of each component, the tolerances and the active limit
+/// (empty cells on a ray without an admissible σ).
+pub fn frontier_csv(f: &Frontier) -> String {
+    let mut s = String::from(
+        "ratio,sigma_short_mm,sigma_long_mm,absolute_std_mm,adjacent_std_mm,tolerance_abs_mm,\
+         tolerance_adj_mm,active_limit\n",
+    );
+    let mm = |v: Option<f64>| v.map(length_mm).unwrap_or_default();
+    for p in &f.points {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{}",
+            crate::units::short(p.ratio),
+            mm(p.sigma_mm),
+            mm(p.long_wave_sigma_mm),
+            mm(p.absolute_std_mm),
+            mm(p.adjacent_std_mm),
+            mm(p.tolerance_abs_mm),
+            mm(p.tolerance_adj_mm),
+            p.active_limit.as_deref().unwrap_or("")
         );
     }
     s

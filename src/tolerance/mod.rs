@@ -2,9 +2,11 @@
 //! the largest admissible σ* read off their sorted values, and the ± tolerance k·σ*.
 //! Pure: no files, no terminal.
 
+pub mod allocation;
 pub mod curves;
 pub mod design;
 mod direct_threshold;
+pub mod frontier;
 pub mod exact;
 pub mod fit;
 pub mod limits;

@@ -6,6 +6,8 @@ use super::count;
 use crate::errors::Specification;
 use crate::results::tolerance::ToleranceFile;
 use crate::tolerance::Design;
+use crate::tolerance::allocation::Allocation;
+use crate::tolerance::frontier::Frontier;
 use crate::tolerance::search_method::SEARCH_TOL;
 
 /// A probability for the table: four decimals, or three significant digits below 1e-3 (an
@@ -70,6 +72,12 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
     }
     criteria_rows(r, &mut t);
     fit_lines(r, &mut t);
+    if let Some(fr) = &f.frontier {
+        t.push_str(&frontier_lines(fr));
+    }
+    if let Some(a) = &f.allocation {
+        t.push_str(&allocation_lines(a));
+    }
     run_lines(f, &mut t);
     t
 }
@@ -236,5 +244,72 @@ fn specification_lines(model: &str, s: &Specification) -> String {
             c.tolerance_mm
         );
     }
+    t
+}
+
+/// The frontier as a table, one ray per line.
+fn frontier_lines(f: &Frontier) -> String {
+    let mut t = format!(
+        "frontier: σ* along each long-wave ratio r (ℓ = {} m, k = {}; {:.1} s)\n",
+        crate::units::short(f.correlation_length_m),
+        f.k,
+        f.elapsed_s
+    );
+    t.push_str("       r   short σ*   long r·σ*   ±T_abs   ±T_adj  active limit\n");
+    t.push_str("     [-]       [mm]        [mm]     [mm]     [mm]\n");
+    let mm = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |x| format!("{x:.d$}"));
+    for p in &f.points {
+        let _ = writeln!(
+            t,
+            "{:>8} {:>10} {:>11} {:>8} {:>8}  {}",
+            crate::units::short(p.ratio),
+            mm(p.sigma_mm, 3),
+            mm(p.long_wave_sigma_mm, 3),
+            mm(p.tolerance_abs_mm, 1),
+            mm(p.tolerance_adj_mm, 1),
+            p.active_limit
+                .as_deref()
+                .or(p.no_answer.as_deref())
+                .unwrap_or("")
+        );
+    }
+    t
+}
+
+/// The allocation: σ_c and ±T_c per class, the gain against one common σ*.
+fn allocation_lines(a: &Allocation) -> String {
+    let mut t = format!(
+        "allocation ({}, maximise Σ n_c·ln σ_c; {} exact σ* by {}, {:.1} s): σ* {:.3} mm \
+         (active limit: {}) against one common σ* {:.3} mm\n",
+        a.objective,
+        a.evaluations,
+        a.search,
+        a.elapsed_s,
+        a.sigma_star_mm,
+        a.active_limit,
+        a.common_sigma_mm
+    );
+    for c in &a.classes {
+        let _ = writeln!(
+            t,
+            "  class {:<16} {:>3} supports, ρ = {:.3}, σ_c {:.3} mm, ±{:.1} mm",
+            c.name, c.supports, c.sigma_ratio, c.sigma_mm, c.tolerance_mm
+        );
+    }
+    let worst = a
+        .confirmation
+        .criteria
+        .iter()
+        .map(|c| format!("{} {:.4} (limit {})", c.name, c.estimate, c.limit))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let _ = writeln!(
+        t,
+        "  geometric mean of the supports' tolerances {:+.1} % against the common one; \
+         confirmation ({} samples, seed {}): {worst}",
+        a.geometric_mean_gain * 100.0,
+        a.confirmation.samples,
+        a.confirmation.seed
+    );
     t
 }

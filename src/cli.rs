@@ -141,6 +141,41 @@ pub struct AsbuiltArgs {
     pub force: bool,
 }
 
+/// `ocrtol errors-fit`.
+#[derive(Debug, Clone, Args)]
+pub struct ErrorsFitArgs {
+    /// Study file (TOML): the section the surveys are of.
+    pub study: PathBuf,
+    /// Surveyed offsets [mm] of installed sections, one file per section, in the
+    /// `--offsets-mm` format of `asbuilt` (end supports 0).
+    pub surveys: Vec<PathBuf>,
+    /// Survey resolution [mm]: offsets are rounded to multiples of it (treated as known
+    /// uniform noise of variance q²/12).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true, value_parser = number)]
+    pub resolution_mm: f64,
+    /// Parametric bootstrap replicates of the 95 % intervals (at least 20).
+    #[arg(long, default_value_t = 200)]
+    pub bootstrap: usize,
+    /// Resampled fits written to `[errors.survey_fit] resampled` (1 to --bootstrap).
+    #[arg(long, default_value_t = 5)]
+    pub resampled: usize,
+    /// Master seed of the bootstrap (default: the study's `errors.seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write errors_fit.json, qq.csv and errors.toml to this folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print exactly one JSON object on stdout instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads, 1 to 256 or the machine's cores if more (default: all cores).
+    #[arg(long, value_parser = threads)]
+    pub threads: Option<usize>,
+    /// Replace the finished result of a different study or survey set in the output folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
 /// `ocrtol spans`.
 #[derive(Debug, Clone, Args)]
 pub struct SpansArgs {
@@ -193,6 +228,10 @@ pub enum Command {
     /// What-if span layouts and speeds: σ* of every layout of the study's `[spans]` table and
     /// the argmin-refined optimum.
     Spans(SpansArgs),
+    /// Short-wave σ, long-wave std and correlation length fitted to surveys of installed
+    /// sections (maximum likelihood, bootstrap intervals, Q–Q check) and the `[errors]` block
+    /// to paste into a study.
+    ErrorsFit(ErrorsFitArgs),
 }
 
 impl Command {
@@ -204,6 +243,7 @@ impl Command {
             Command::Montecarlo(a) => Some(&a.study),
             Command::Spans(a) => Some(&a.study),
             Command::Asbuilt(a) => Some(&a.study),
+            Command::ErrorsFit(a) => Some(&a.study),
             Command::Check { study } => Some(study),
             Command::Report { .. } | Command::Completions { .. } => None,
         }

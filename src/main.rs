@@ -19,6 +19,7 @@ fn run(cli: Cli) -> Result<(), AppError> {
         Command::Spans(a) => app::spans::command(&a, quiet),
         Command::Montecarlo(a) => app::montecarlo::command(&a, quiet),
         Command::Asbuilt(a) => app::asbuilt::command(&a, quiet),
+        Command::ErrorsFit(a) => app::errors_fit::command(&a, quiet),
         Command::Report { dir, open } => app::report::command(&dir, open, quiet),
     }
 }

@@ -4,6 +4,7 @@
 pub mod asbuilt;
 mod bars;
 pub mod check;
+pub mod errors_fit;
 pub mod input_file;
 pub mod interrupt;
 pub mod montecarlo;

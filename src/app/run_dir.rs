@@ -204,12 +204,13 @@ impl Drop for RunDir {
 }
 
 /// The finished-result file of each command that writes `study.resolved.toml`.
-pub(crate) const RESULTS: [(&str, &str); 5] = [
+pub(crate) const RESULTS: [(&str, &str); 6] = [
     ("montecarlo", "summary.json"),
     ("tolerance", "tolerance.json"),
     ("spans", "spans.json"),
     ("simulate", "indicators.json"),
     ("asbuilt", "verdict.json"),
+    ("errors-fit", "errors_fit.json"),
 ];
 
 /// The finished results in `dir`: (command, its JSON file) of each that is there.

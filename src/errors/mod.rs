@@ -12,6 +12,7 @@
 
 pub mod classes;
 mod exponential;
+pub mod fit;
 mod spec;
 
 use std::borrow::Cow;

@@ -5,6 +5,7 @@
 
 pub mod asbuilt;
 pub(crate) mod csv_format;
+pub mod errors_fit;
 pub mod finite;
 pub mod montecarlo;
 pub mod resolved;

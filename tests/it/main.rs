@@ -15,4 +15,5 @@ mod rare;
 mod regression;
 mod spans;
 mod surrogate;
+mod survey_fit;
 mod tolerance;

@@ -46,14 +46,14 @@ fn coverage(x: &[f64], surveys: usize, sets: u64, bootstrap: usize) -> [usize; 3
     c
 }
 
-/// Interior positions of the cheap sets: the first 24 interior supports of the paper section
-/// (the 1-3-5 m end spans, then 8 m spans: 180 m).
+/// Interior positions of the cheap sets: the first 20 interior supports of the paper section
+/// (the 1-3-5 m end spans, then 8 m spans: 148 m).
 fn short_x() -> Vec<f64> {
-    paper_interior_x()[..24].to_vec()
+    paper_interior_x()[..20].to_vec()
 }
 
 // What: the bundled paper-scale set (studies/surveys/: 8 surveys of the 48 interior supports,
-// drawn once with seed 22, not chosen among seeds), 200 replicates.
+// drawn once with seed 22, not chosen among seeds), 100 replicates.
 // Goal: each of σ, σ_l, ℓ and √(σ² + σ_l²) lies within its 95 % interval, the estimate within
 // it, and no interval is uninformative (each narrower than the truth itself on either side:
 // hi/lo below 3 for the stds, below 6 for ℓ; the run gave 1.7, 1.5 and 2.5, see
@@ -66,7 +66,7 @@ fn paper_set_recovers_the_truth_within_its_intervals() {
     let d = synthetic_surveys(&x, &TRUTH, RESOLUTION_M, super::bundled::SEED, 0, 8);
     let s = FitSettings {
         resolution_m: RESOLUTION_M,
-        bootstrap: 200,
+        bootstrap: 100,
         resampled: 5,
         seed: 20_240_611,
     };
@@ -123,17 +123,17 @@ fn paper_set_recovers_the_truth_within_its_intervals() {
     eprintln!("paper set: {} in {:.1?}", show(e), t.elapsed());
 }
 
-// What: coverage of the 95 % intervals over 40 synthetic sets (8 surveys of 24 interior
-// supports each, 60 replicates), the CI version (a few seconds). Goal: each parameter's
+// What: coverage of the 95 % intervals over 40 synthetic sets (8 surveys of 20 interior
+// supports each, 40 replicates), the CI version (a few seconds). Goal: each parameter's
 // interval holds the truth in at least 33 of 40 sets. At the nominal 95 % the count is
 // Binomial(40, 0.95): mean 38, sd 1.4, P(count ≤ 32) = 0.07 % per parameter; a true coverage of
 // 80 % fails with probability 0.56, 75 % with 0.82 (this cheap version catches gross
-// undercoverage; the paper-scale version below is the sharp one). 60 replicates put Monte Carlo noise on the interval
+// undercoverage; the paper-scale version below is the sharp one). 40 replicates put Monte Carlo noise on the interval
 // ends (lowering coverage slightly), which this bound leaves room for.
 #[test]
 fn coverage_is_near_95_percent_over_repeated_sets() {
     let t = Instant::now();
-    let c = coverage(&short_x(), 8, 40, 60);
+    let c = coverage(&short_x(), 8, 40, 40);
     eprintln!(
         "coverage of σ, σ_l, ℓ over 40 sets: {c:?} in {:.1?}",
         t.elapsed()

@@ -106,7 +106,11 @@ fn bad_surveys_and_options_are_refused_naming_them() {
         &args(&[s[0].clone(), sh.clone()], &[]),
         &[&sh, "line 4", "need one per support, 50"],
     );
-    assert_refused("empty", &args(std::slice::from_ref(&em), &[]), &[&em, "no offsets"]);
+    assert_refused(
+        "empty",
+        &args(std::slice::from_ref(&em), &[]),
+        &[&em, "no offsets"],
+    );
     assert_refused(
         "resolution",
         &args(&s, &["--resolution-mm", "0"]),

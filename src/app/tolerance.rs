@@ -12,10 +12,10 @@ use crate::results::tolerance::{
     CURVES, FRONTIER, THRESHOLDS, TOLERANCE, ToleranceFile, curves_csv, frontier_csv,
     thresholds_csv, tolerance_units,
 };
-use crate::tolerance::allocation::allocate;
-use crate::tolerance::frontier::{NEEDS_LONG_WAVE, frontier};
 use crate::study::Study;
 use crate::surrogate::AffineSurrogate;
+use crate::tolerance::allocation::allocate;
+use crate::tolerance::frontier::{NEEDS_LONG_WAVE, frontier};
 use crate::tolerance::{Criteria, DesignSettings, Method, design};
 
 /// Options of the command line that override the study.
@@ -75,9 +75,10 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
         None
     };
     let allocation = match &run.study.errors.allocation {
-        Some(a) => Some(allocate(&ctx, a.max_ratio, &bars).map_err(|e| {
-            AppError::BadInput(format!("errors.allocation: {e}"))
-        })?),
+        Some(a) => Some(
+            allocate(&ctx, a.max_ratio, &bars)
+                .map_err(|e| AppError::BadInput(format!("errors.allocation: {e}")))?,
+        ),
         None => None,
     };
     let file = ToleranceFile {
@@ -112,7 +113,8 @@ fn write(run: &Run, sur: &AffineSurrogate, file: &ToleranceFile) -> Result<(), A
         write_atomic(&p, frontier_csv(f).as_bytes()).map_err(io_fail(&p))?;
     }
     write_json(&work.join(TOLERANCE), file)?;
-    run.folder.finish(TOLERANCE, &[THRESHOLDS, CURVES, FRONTIER])
+    run.folder
+        .finish(TOLERANCE, &[THRESHOLDS, CURVES, FRONTIER])
 }
 
 /// `ocrtol tolerance`: runs, prints the answer (table or JSON), writes the report.

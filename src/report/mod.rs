@@ -5,6 +5,7 @@
 pub(crate) mod design_chart;
 pub mod figures;
 pub mod files;
+pub mod frontier_figure;
 pub mod html;
 pub(crate) mod inputs;
 pub(crate) mod page;

@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 use super::csv_format::{count, flag, force_n, length_mm, probability};
 use super::{INDICATOR_UNITS, Phase, ResultHeader, Units, units};
 use crate::stats::summary::upper_bound_one_sided;
+use crate::tolerance::allocation::Allocation;
 use crate::tolerance::curves::{Curves, Fits};
 use crate::tolerance::fit::QuantileFit;
-use crate::tolerance::allocation::Allocation;
 use crate::tolerance::frontier::Frontier;
 use crate::tolerance::{Criteria, Design, Thresholds};
 

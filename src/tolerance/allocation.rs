@@ -3,7 +3,7 @@
 //! ρ = 1), subject to every limit — each evaluation is the exact σ* of the engine along the ray
 //! of ρ, on the same samples. Σ n_c·log σ_c is the cost Σ n_c·(−log σ_c), the k → 0 limit of the
 //! reciprocal-power cost–tolerance family cost ∝ σ^(−k): every halving of a class's σ costs the
-//! same per support. One free ratio: a grid of 9 log-spaced ratios, then Brent on the bracket of
+//! same per support. One free ratio: a grid of 5 log-spaced ratios, then Brent on the bracket of
 //! the best; more: Nelder–Mead from the study's ratios. Pure.
 
 use argmin::core::{CostFunction, Error, Executor, State};
@@ -16,9 +16,9 @@ use crate::errors::ErrorModel;
 use crate::progress::{Observe, Silent};
 
 /// Grid points of the one-ratio scan before Brent.
-const GRID: usize = 9;
-/// Tolerance of the searches on log ρ.
-const LOG_TOL: f64 = 1e-3;
+const GRID: usize = 5;
+/// Tolerance of the searches on log ρ (2 % in ρ: finer than any specification is written).
+const LOG_TOL: f64 = 2e-2;
 /// Evaluations of Nelder–Mead at most.
 const NM_ITERATIONS: u64 = 60;
 
@@ -79,7 +79,8 @@ struct Objective<'a> {
     /// The classes' ratios are exp(u) at the free classes, 1 at the reference.
     reference: usize,
     counts: Vec<f64>,
-    evaluations: std::sync::Mutex<usize>,
+    /// Every σ* computed, by ratios: the grid's ρ = 1 is the common σ*, Brent revisits points.
+    seen: std::sync::Mutex<Vec<(Vec<f64>, Option<f64>)>>,
 }
 
 impl Objective<'_> {
@@ -98,16 +99,31 @@ impl Objective<'_> {
 
     /// Σ n_c·log(ρ_c·σ*) [log mm], −∞ without an admissible σ.
     fn value(&self, rho: &[f64]) -> f64 {
-        *self.evaluations.lock().expect("not poisoned") += 1;
+        match self.sigma_star(rho) {
+            Some(s) => objective(&self.counts, rho, s),
+            None => f64::NEG_INFINITY,
+        }
+    }
+
+    /// The exact σ* [m] along the ray of `rho` (None without an admissible σ), computed once.
+    fn sigma_star(&self, rho: &[f64]) -> Option<f64> {
+        if let Some((_, s)) = self.seen().iter().find(|(r, _)| r.as_slice() == rho) {
+            return *s;
+        }
         let model = self.ctx.model.with_class_ratios(rho);
         let ray = Context {
             model: &model,
             ..self.ctx
         };
-        match design(&ray, &DesignSettings::layout(), &Silent) {
-            Ok(d) => objective(&self.counts, rho, d.sigma_star),
-            Err(_) => f64::NEG_INFINITY,
-        }
+        let s = design(&ray, &DesignSettings::layout(), &Silent)
+            .ok()
+            .map(|d| d.sigma_star);
+        self.seen().push((rho.to_vec(), s));
+        s
+    }
+
+    fn seen(&self) -> std::sync::MutexGuard<'_, Vec<(Vec<f64>, Option<f64>)>> {
+        self.seen.lock().expect("not poisoned")
     }
 }
 
@@ -159,7 +175,7 @@ pub fn allocate(
         ctx: *ctx,
         reference,
         counts: classes.iter().map(|c| c.supports.len() as f64).collect(),
-        evaluations: std::sync::Mutex::new(0),
+        seen: std::sync::Mutex::new(Vec::new()),
     };
     let bound = max_ratio.ln();
     let (u, search) = if classes.len() == 2 {
@@ -192,7 +208,7 @@ fn one_ratio(obj: &Objective, bound: f64) -> Result<f64, String> {
     let hi = grid[(best + 1).min(GRID - 1)].0;
     let solver = BrentOpt::new(lo, hi).set_tolerance(f64::EPSILON.sqrt(), LOG_TOL / 4.0);
     let res = Executor::new(OneRatio(obj), solver)
-        .configure(|s| s.max_iters(30))
+        .configure(|s| s.max_iters(8))
         .run()
         .map_err(|e| e.to_string())?;
     let u = *res.state().get_best_param().unwrap_or(&grid[best].0);
@@ -259,14 +275,12 @@ fn finish(
         ..DesignSettings::layout()
     };
     let d = design(&ray, &settings, &Silent).map_err(|e| e.to_string())?;
-    let plain = Context {
-        model: &ctx.model.with_class_ratios(common),
-        ..*ctx
-    };
-    let c = design(&plain, &DesignSettings::layout(), &Silent).map_err(|e| e.to_string())?;
+    let c = obj
+        .sigma_star(common)
+        .ok_or("one common σ has no admissible value")?;
     let k = ctx.limits.k_tolerance;
     let value = objective(&obj.counts, rho, d.sigma_star);
-    let common_value = objective(&obj.counts, common, c.sigma_star);
+    let common_value = objective(&obj.counts, common, c);
     let total: f64 = obj.counts.iter().sum();
     Ok(Allocation {
         objective: "log-cost".into(),
@@ -282,15 +296,17 @@ fn finish(
                 tolerance_mm: k * cl.sigma_ratio * d.sigma_star * 1e3,
             })
             .collect(),
-        common_sigma_mm: c.sigma_star * 1e3,
+        common_sigma_mm: c * 1e3,
         sigma_star_mm: d.sigma_star * 1e3,
         active_limit: d.active_limit,
         objective_value: value,
         common_objective_value: common_value,
         geometric_mean_gain: ((value - common_value) / total).exp() - 1.0,
-        evaluations: *obj.evaluations.lock().expect("not poisoned") + 2,
+        evaluations: obj.seen().len() + 1,
         search: search.into(),
-        confirmation: d.confirmation.ok_or("the allocation's confirmation did not run")?,
+        confirmation: d
+            .confirmation
+            .ok_or("the allocation's confirmation did not run")?,
         elapsed_s: t0.elapsed().as_secs_f64(),
     })
 }

@@ -65,7 +65,12 @@ pub fn frontier(ctx: &Context, progress: &dyn Observe) -> Option<Frontier> {
                 model: &model,
                 ..*ctx
             };
-            let p = point(r, design(&ray, &DesignSettings::layout(), &Silent), &model, k);
+            let p = point(
+                r,
+                design(&ray, &DesignSettings::layout(), &Silent),
+                &model,
+                k,
+            );
             progress.inc(1);
             p
         })

@@ -26,6 +26,7 @@ const LAYERS: &[&[&str]] = &[
     &["sim"],
     &["study"],
     &["stats"],
+    &["errors"],
     &["surrogate"],
     &["tolerance"],
     &["plan", "layout"],

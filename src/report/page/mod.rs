@@ -2,6 +2,7 @@
 //! alone (no physics, no files). One module per kind of result.
 
 mod design_chart;
+mod error_structure;
 mod limitations;
 mod montecarlo;
 mod section;
@@ -85,6 +86,11 @@ fn figures(r: &Results) -> Result<Vec<Figure>, ReportError> {
         && let Some(curves) = &t.curves
     {
         tolerance::figures(&t.file.design, curves, t.thresholds.as_ref(), &mut figs)?;
+    }
+    if let Some(t) = &r.tol
+        && let Some(fig) = error_structure::figure(&t.file, study(r))?
+    {
+        figs.push(fig);
     }
     if let Some(s) = &r.spans {
         spans::figures(s, &mut figs)?;

@@ -60,6 +60,7 @@ pub(super) fn section(f: &ToleranceFile) -> String {
         d.direct_samples,
         count(d.direct_runs as u64, "run")
     );
+    h.push_str(&super::error_structure::section(f));
     h
 }
 

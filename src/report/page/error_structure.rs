@@ -1,0 +1,183 @@
+//! The parts of the tolerance section that belong to a structured error model (issue 22): what to
+//! specify (±T_abs, ±T_adj, per class), the frontier over the long-wave ratios (frontier.svg and
+//! its table) and the allocation between support classes.
+
+use std::fmt::Write as _;
+
+use super::{ReportError, fig_err};
+use crate::errors::Specification;
+use crate::report::frontier_figure;
+use crate::report::html::{Figure, esc, num_span};
+use crate::results::tolerance::ToleranceFile;
+use crate::tolerance::allocation::Allocation;
+use crate::tolerance::frontier::Frontier;
+
+const SRC: &str = "tolerance.json";
+
+/// The error model and its specification, the frontier table and the allocation (empty for
+/// independent errors without them).
+pub(super) fn section(f: &ToleranceFile) -> String {
+    let d = &f.design;
+    let mut h = String::new();
+    if let Some(s) = d
+        .specification
+        .as_ref()
+        .filter(|_| d.error_model != "independent")
+    {
+        specification(&d.error_model, s, &mut h);
+    }
+    if let Some(fr) = &f.frontier {
+        frontier_table(fr, &mut h);
+    }
+    if let Some(a) = &f.allocation {
+        allocation_table(a, &mut h);
+    }
+    h
+}
+
+fn specification(model: &str, s: &Specification, h: &mut String) {
+    let _ = writeln!(
+        h,
+        "<p class=\"answer\">Error model: {}. Specify <b>± {} mm</b> from the design height and \
+         <b>± {} mm</b> between adjacent supports (k = {} × the largest std of each: {} mm and \
+         {} mm, the latter across a {} m span); long-wave std r·σ* = {} mm.</p>",
+        esc(model),
+        num_span(
+            SRC,
+            "/specification/tolerance_abs_mm",
+            s.tolerance_abs_mm,
+            1
+        ),
+        num_span(
+            SRC,
+            "/specification/tolerance_adj_mm",
+            s.tolerance_adj_mm,
+            1
+        ),
+        s.k,
+        num_span(SRC, "/specification/absolute_std_mm", s.absolute_std_mm, 3),
+        num_span(SRC, "/specification/adjacent_std_mm", s.adjacent_std_mm, 3),
+        crate::units::short(s.adjacent_span_m),
+        num_span(
+            SRC,
+            "/specification/long_wave_sigma_mm",
+            s.long_wave_sigma_mm,
+            3
+        ),
+    );
+    if s.classes.is_empty() {
+        return;
+    }
+    h.push_str(
+        "<table>\n<tr><th>class</th><th>supports</th><th>ρ [-]</th><th>std [mm]</th>\
+         <th>± tolerance [mm]</th></tr>\n",
+    );
+    for (i, c) in s.classes.iter().enumerate() {
+        let p = |k: &str| format!("/specification/classes/{i}/{k}");
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&c.name),
+            c.supports,
+            num_span(SRC, &p("sigma_ratio"), c.sigma_ratio, 3),
+            num_span(SRC, &p("std_mm"), c.std_mm, 3),
+            num_span(SRC, &p("tolerance_mm"), c.tolerance_mm, 1),
+        );
+    }
+    h.push_str("</table>\n");
+}
+
+fn frontier_table(f: &Frontier, h: &mut String) {
+    let _ = writeln!(
+        h,
+        "<h3>Frontier over the long-wave ratio</h3>\n<p>σ* along each ray δ = σ·(z + r·L z′), \
+         ℓ = {} m, on the same samples (frontier.csv; figure below).</p>",
+        crate::units::short(f.correlation_length_m)
+    );
+    h.push_str(
+        "<table>\n<tr><th>r [-]</th><th>short-wave σ* [mm]</th><th>long-wave r·σ* [mm]</th>\
+         <th>± T_abs [mm]</th><th>± T_adj [mm]</th><th>active limit</th></tr>\n",
+    );
+    for (i, p) in f.points.iter().enumerate() {
+        let cell = |k: &str, v: Option<f64>, dec: usize| {
+            v.map_or("–".to_string(), |x| {
+                num_span(SRC, &format!("/frontier/points/{i}/{k}"), x, dec)
+            })
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            crate::units::short(p.ratio),
+            cell("sigma_mm", p.sigma_mm, 3),
+            cell("long_wave_sigma_mm", p.long_wave_sigma_mm, 3),
+            cell("tolerance_abs_mm", p.tolerance_abs_mm, 1),
+            cell("tolerance_adj_mm", p.tolerance_adj_mm, 1),
+            esc(p
+                .active_limit
+                .as_deref()
+                .or(p.no_answer.as_deref())
+                .unwrap_or("")),
+        );
+    }
+    h.push_str("</table>\n");
+}
+
+fn allocation_table(a: &Allocation, h: &mut String) {
+    let _ = writeln!(
+        h,
+        "<h3>Allocation between support classes</h3>\n<p>Maximising Σ n_c·ln σ_c ({}) over the \
+         class ratios ({}, {} exact σ*): σ* = {} mm against one common σ* = {} mm; the geometric \
+         mean of the supports' tolerances is {} % wider. Confirmation with seed {}: {}.</p>",
+        esc(&a.objective),
+        esc(&a.search),
+        a.evaluations,
+        num_span(SRC, "/allocation/sigma_star_mm", a.sigma_star_mm, 3),
+        num_span(SRC, "/allocation/common_sigma_mm", a.common_sigma_mm, 3),
+        format_args!("{:+.1}", a.geometric_mean_gain * 100.0),
+        a.confirmation.seed,
+        a.confirmation
+            .criteria
+            .iter()
+            .map(|c| format!("{} {:.4} (limit {})", esc(&c.name), c.estimate, c.limit))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    h.push_str(
+        "<table>\n<tr><th>class</th><th>supports</th><th>ρ [-]</th><th>σ_c [mm]</th>\
+         <th>± T_c [mm]</th></tr>\n",
+    );
+    for (i, c) in a.classes.iter().enumerate() {
+        let p = |k: &str| format!("/allocation/classes/{i}/{k}");
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&c.name),
+            c.supports,
+            num_span(SRC, &p("sigma_ratio"), c.sigma_ratio, 3),
+            num_span(SRC, &p("sigma_mm"), c.sigma_mm, 3),
+            num_span(SRC, &p("tolerance_mm"), c.tolerance_mm, 1),
+        );
+    }
+    h.push_str("</table>\n");
+}
+
+/// frontier.svg, when the run has a frontier with an admissible ray.
+pub(super) fn figure(f: &ToleranceFile, study: &str) -> Result<Option<Figure>, ReportError> {
+    let Some(fr) = &f.frontier else {
+        return Ok(None);
+    };
+    let file = "frontier.svg";
+    let title = format!("{study}: admissible short- and long-wave errors");
+    let Some(svg) = frontier_figure::frontier(fr, &title).map_err(fig_err(file))? else {
+        return Ok(None);
+    };
+    Ok(Some(Figure {
+        file: file.into(),
+        svg,
+        caption: "Each dashed ray from the origin is one ratio r of long-wave to short-wave std; \
+                  its errors are admissible up to the red point (σ*, r·σ*), so the green region \
+                  is what an installation may have. The grey arc is the paper's ±3 cm read as \
+                  ±k × the absolute std."
+            .into(),
+    }))
+}

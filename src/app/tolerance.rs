@@ -15,6 +15,7 @@ use crate::results::tolerance::{
 use crate::study::Study;
 use crate::surrogate::AffineSurrogate;
 use crate::tolerance::allocation::allocate;
+use crate::tolerance::expected::expected_failures;
 use crate::tolerance::frontier::{NEEDS_LONG_WAVE, frontier};
 use crate::tolerance::{Criteria, DesignSettings, Method, design};
 
@@ -81,11 +82,16 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
         ),
         None => None,
     };
+    let expected_failures = run.study.errors.survey_fit.as_ref().map(|f| {
+        let sigma = run.study.errors.sigma_mm[0];
+        expected_failures(&ctx, sigma, f.surveys, &f.resampled, &bars)
+    });
     let file = ToleranceFile {
         header: run.header(tolerance_units()),
         design: d,
         frontier,
         allocation,
+        expected_failures,
         elapsed_s: t0.elapsed().as_secs_f64(),
         phases_s: bars.phases(),
     };

@@ -115,6 +115,23 @@ impl ErrorModel {
         m
     }
 
+    /// The same model with a long-wave part of ratio `r` and correlation length `ell` [m].
+    pub fn with_long_wave(&self, r: f64, ell: f64) -> Self {
+        let mut m = self.clone();
+        let frontier_ratios = m
+            .settings
+            .long_wave
+            .take()
+            .map_or_else(|| vec![0.0], |l| l.frontier_ratios);
+        m.settings.long_wave = Some(crate::study::LongWaveSettings {
+            sigma_ratio: r,
+            correlation_length_m: ell,
+            frontier_ratios,
+        });
+        m.rebuild();
+        m
+    }
+
     /// The same model with class ratios `ratios` (one per resolved class, in order).
     pub fn with_class_ratios(&self, ratios: &[f64]) -> Self {
         assert_eq!(ratios.len(), self.classes.len(), "one ratio per class");

@@ -9,6 +9,7 @@ use super::{INDICATOR_UNITS, Phase, ResultHeader, Units, units};
 use crate::stats::summary::upper_bound_one_sided;
 use crate::tolerance::allocation::Allocation;
 use crate::tolerance::curves::{Curves, Fits};
+use crate::tolerance::expected::ExpectedFailures;
 use crate::tolerance::fit::QuantileFit;
 use crate::tolerance::frontier::Frontier;
 use crate::tolerance::{Criteria, Design, Thresholds};
@@ -37,6 +38,10 @@ pub struct ToleranceFile {
     /// The allocation of σ between the support classes (`[errors.allocation]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub allocation: Option<Allocation>,
+    /// The fraction of sections expected to fail each limit at the errors fitted from surveys
+    /// (`[errors.survey_fit]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expected_failures: Option<ExpectedFailures>,
     /// Wall time [s].
     pub elapsed_s: f64,
     /// Wall time of each phase [s], in the order they ran.
@@ -110,6 +115,13 @@ pub fn tolerance_units() -> Units {
         ("common_objective_value", "log mm (Σ supports × ln(σ / 1 mm))"),
         ("geometric_mean_gain", "-"),
         ("search", "-"),
+        ("expected_failures", "-"),
+        ("surveys", "-"),
+        ("resampled_fits", "-"),
+        ("interval", "-"),
+        ("resampled", "-"),
+        ("range", "-"),
+        ("key", "-"),
     ]));
     u
 }

@@ -120,6 +120,21 @@ impl ErrorSettings {
         }
         if let Some(f) = &self.survey_fit {
             f.validate()?;
+            if self.long_wave.is_none() {
+                return Err(invalid(
+                    "errors.survey_fit",
+                    "given",
+                    "describes a fit of the two-component model: it needs [errors.long_wave] \
+                     (paste the whole block ocrtol errors-fit prints)",
+                ));
+            }
+            if self.sigma_mm.len() != 1 || self.sigma_mm[0] <= 0.0 {
+                return Err(invalid(
+                    "errors.sigma_mm",
+                    format!("{:?}", self.sigma_mm),
+                    "with [errors.survey_fit] it is the fitted σ: one value > 0",
+                ));
+            }
         }
         if self.is_correlated() && self.distribution != Distribution::Normal {
             let key = if self.long_wave.is_some() {

@@ -7,6 +7,7 @@ pub mod curves;
 pub mod design;
 mod direct_threshold;
 pub mod exact;
+pub mod expected;
 pub mod fit;
 pub mod frontier;
 pub mod limits;

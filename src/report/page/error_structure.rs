@@ -10,6 +10,7 @@ use crate::report::frontier_figure;
 use crate::report::html::{Figure, esc, num_span};
 use crate::results::tolerance::ToleranceFile;
 use crate::tolerance::allocation::Allocation;
+use crate::tolerance::expected::ExpectedFailures;
 use crate::tolerance::frontier::Frontier;
 
 const SRC: &str = "tolerance.json";
@@ -32,7 +33,43 @@ pub(super) fn section(f: &ToleranceFile) -> String {
     if let Some(a) = &f.allocation {
         allocation_table(a, &mut h);
     }
+    if let Some(e) = &f.expected_failures {
+        expected_table(e, &mut h);
+    }
     h
+}
+
+fn expected_table(e: &ExpectedFailures, h: &mut String) {
+    let _ = writeln!(
+        h,
+        "<h3>Sections expected to fail with the errors fitted from surveys</h3>\n<p>A Monte Carlo \
+         of {} samples at the fitted σ = {} mm (from {} surveys) and one under each of {} \
+         resampled fits; the range joins the 95 % Clopper–Pearson interval and the resampled \
+         fractions.</p>",
+        e.samples,
+        crate::units::short(e.sigma_mm),
+        e.surveys,
+        e.resampled_fits.len()
+    );
+    h.push_str(
+        "<table>\n<tr><th>limit</th><th>admissible [-]</th><th>expected to fail [-]</th>\
+         <th>95 % interval [-]</th><th>with the fit's uncertainty [-]</th></tr>\n",
+    );
+    for c in &e.criteria {
+        let _ = writeln!(
+            h,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:.4}</td><td>{:.4}–{:.4}</td>\
+             <td>{:.4}–{:.4}</td></tr>",
+            esc(&c.key),
+            c.limit,
+            c.estimate,
+            c.interval.0,
+            c.interval.1,
+            c.range.0,
+            c.range.1
+        );
+    }
+    h.push_str("</table>\n");
 }
 
 fn specification(model: &str, s: &Specification, h: &mut String) {

@@ -7,6 +7,7 @@ use crate::errors::Specification;
 use crate::results::tolerance::ToleranceFile;
 use crate::tolerance::Design;
 use crate::tolerance::allocation::Allocation;
+use crate::tolerance::expected::ExpectedFailures;
 use crate::tolerance::frontier::Frontier;
 use crate::tolerance::search_method::SEARCH_TOL;
 
@@ -77,6 +78,9 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
     }
     if let Some(a) = &f.allocation {
         t.push_str(&allocation_lines(a));
+    }
+    if let Some(e) = &f.expected_failures {
+        t.push_str(&expected_lines(e));
     }
     run_lines(f, &mut t);
     t
@@ -311,5 +315,26 @@ fn allocation_lines(a: &Allocation) -> String {
         a.confirmation.samples,
         a.confirmation.seed
     );
+    t
+}
+
+/// The fraction of sections expected to fail each limit at the fitted errors.
+fn expected_lines(e: &ExpectedFailures) -> String {
+    let mut t = format!(
+        "with the errors fitted from {} surveys (σ = {} mm; {} samples; {} resampled fits; {:.1} s):\n",
+        e.surveys,
+        crate::units::short(e.sigma_mm),
+        e.samples,
+        e.resampled_fits.len(),
+        e.elapsed_s
+    );
+    for c in &e.criteria {
+        let _ = writeln!(
+            t,
+            "  {:<5} expected to fail {:.4} of sections (95 % interval {:.4}–{:.4}; with the \
+             fit's uncertainty {:.4}–{:.4}; limit {})",
+            c.name, c.estimate, c.interval.0, c.interval.1, c.range.0, c.range.1, c.limit
+        );
+    }
     t
 }

@@ -23,7 +23,8 @@ pub fn frontier(f: &Frontier, title: &str) -> Result<Option<String>, String> {
         return Ok(None);
     }
     let paper = PAPER_TOLERANCE_MM / f.k;
-    let top = pts.iter().flat_map(|&(a, b)| [a, b]).fold(paper, f64::max) * 1.1;
+    let right = pts.iter().map(|p| p.0).fold(paper, f64::max) * 1.15;
+    let top = pts.iter().map(|p| p.1).fold(paper, f64::max) * 1.1;
     let mut svg = String::new();
     {
         let root = canvas(&mut svg, 620);
@@ -51,7 +52,7 @@ pub fn frontier(f: &Frontier, title: &str) -> Result<Option<String>, String> {
         let mut chart = axes(
             &area,
             None,
-            (0.0, top),
+            (0.0, right),
             (0.0, top),
             "short-wave std σ [mm]",
             "long-wave std r·σ [mm]",
@@ -62,14 +63,13 @@ pub fn frontier(f: &Frontier, title: &str) -> Result<Option<String>, String> {
             .draw_series(std::iter::once(Polygon::new(region, ADMISSIBLE.filled())))
             .map_err(err)?;
         for &(a, b) in &pts {
-            // the ray through the point, to the edge of the plot
-            let s = top / a.max(b).max(1e-12);
+            // the ray from the origin to its σ* (beyond it the errors are not admissible)
             chart
                 .draw_series(DashedLineSeries::new(
-                    [(0.0, 0.0), (a * s, b * s)],
+                    [(0.0, 0.0), (a, b)],
                     3,
                     5,
-                    RGBColor(170, 170, 170).stroke_width(1),
+                    RGBColor(150, 150, 150).stroke_width(1),
                 ))
                 .map_err(err)?;
         }
@@ -95,7 +95,7 @@ pub fn frontier(f: &Frontier, title: &str) -> Result<Option<String>, String> {
                 .draw_series(std::iter::once(
                     EmptyElement::at((a, b))
                         + Circle::new((0, 0), 5, NOMINAL_RED.filled())
-                        + Text::new(label, (9, -6), font.clone()),
+                        + Text::new(label, (9, -22), font.clone()),
                 ))
                 .map_err(err)?;
         }

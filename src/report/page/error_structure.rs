@@ -105,20 +105,42 @@ fn specification(model: &str, s: &Specification, h: &mut String) {
     if s.classes.is_empty() {
         return;
     }
-    h.push_str(
-        "<table>\n<tr><th>class</th><th>supports</th><th>ρ [-]</th><th>std [mm]</th>\
-         <th>± tolerance [mm]</th></tr>\n",
+    let rows = s.classes.iter().map(|c| {
+        (
+            c.name.as_str(),
+            c.supports,
+            c.sigma_ratio,
+            c.std_mm,
+            c.tolerance_mm,
+        )
+    });
+    class_table("/specification/classes", "std_mm", "std [mm]", rows, h);
+}
+
+/// A table of classes: name, supports, ρ, a std or σ (`value`) and ±tolerance, each number read
+/// from tolerance.json at `path`/i/….
+fn class_table<'a>(
+    path: &str,
+    value: &str,
+    head: &str,
+    rows: impl Iterator<Item = (&'a str, usize, f64, f64, f64)>,
+    h: &mut String,
+) {
+    let _ = writeln!(
+        h,
+        "<table>\n<tr><th>class</th><th>supports</th><th>ρ [-]</th><th>{head}</th>\
+         <th>± tolerance [mm]</th></tr>"
     );
-    for (i, c) in s.classes.iter().enumerate() {
-        let p = |k: &str| format!("/specification/classes/{i}/{k}");
+    for (i, (name, supports, ratio, v, tol)) in rows.enumerate() {
+        let p = |k: &str| format!("{path}/{i}/{k}");
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            esc(&c.name),
-            c.supports,
-            num_span(SRC, &p("sigma_ratio"), c.sigma_ratio, 3),
-            num_span(SRC, &p("std_mm"), c.std_mm, 3),
-            num_span(SRC, &p("tolerance_mm"), c.tolerance_mm, 1),
+            esc(name),
+            supports,
+            num_span(SRC, &p("sigma_ratio"), ratio, 3),
+            num_span(SRC, &p(value), v, 3),
+            num_span(SRC, &p("tolerance_mm"), tol, 1),
         );
     }
     h.push_str("</table>\n");
@@ -179,23 +201,16 @@ fn allocation_table(a: &Allocation, h: &mut String) {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    h.push_str(
-        "<table>\n<tr><th>class</th><th>supports</th><th>ρ [-]</th><th>σ_c [mm]</th>\
-         <th>± T_c [mm]</th></tr>\n",
-    );
-    for (i, c) in a.classes.iter().enumerate() {
-        let p = |k: &str| format!("/allocation/classes/{i}/{k}");
-        let _ = writeln!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            esc(&c.name),
+    let rows = a.classes.iter().map(|c| {
+        (
+            c.name.as_str(),
             c.supports,
-            num_span(SRC, &p("sigma_ratio"), c.sigma_ratio, 3),
-            num_span(SRC, &p("sigma_mm"), c.sigma_mm, 3),
-            num_span(SRC, &p("tolerance_mm"), c.tolerance_mm, 1),
-        );
-    }
-    h.push_str("</table>\n");
+            c.sigma_ratio,
+            c.sigma_mm,
+            c.tolerance_mm,
+        )
+    });
+    class_table("/allocation/classes", "sigma_mm", "σ_c [mm]", rows, h);
 }
 
 /// frontier.svg, when the run has a frontier with an admissible ray.

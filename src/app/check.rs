@@ -92,6 +92,10 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
     let layouts_s = layouts.map(|_| t_layouts.elapsed().as_secs_f64());
     let t0 = Instant::now();
     let sim = Simulator::new(&study.model())?;
+    // the classes resolved on the section: an empty class or an allocation without two classes
+    // is refused here, as in every run
+    crate::errors::ErrorModel::new(&study.errors, &sim.rail.section)
+        .map_err(crate::sim::SimError::from)?;
     let build_s = t0.elapsed().as_secs_f64();
     let mut resolved = study.clone();
     resolved.run.x_start_m = Some(sim.x_start);

@@ -13,7 +13,7 @@ use crate::progress::{Observe, Silent};
 use crate::report::files::write_atomic;
 use crate::report::text::montecarlo::summary_table;
 use crate::results::montecarlo::*;
-use crate::study::{ErrorSettings, Study};
+use crate::study::Study;
 use crate::surrogate::montecarlo::{CaseSummary, summarize};
 use crate::surrogate::rare::StudyEvents;
 use crate::surrogate::{AffineSurrogate, CaseResult, Method, run_case};
@@ -139,7 +139,7 @@ fn resumable(work: &Path, identity: &Identity) -> Result<McProgress, String> {
 fn restore(
     work: &Path,
     prog: &McProgress,
-    errors: &ErrorSettings,
+    model: &crate::errors::ErrorModel,
     n: usize,
     nominal_std: f64,
 ) -> Result<Vec<CaseSummary>, String> {
@@ -161,7 +161,8 @@ fn restore(
     cut(EXACT_RUNNING, eb)?;
     let text = std::fs::read_to_string(work.join(EXACT_RUNNING)).map_err(|e| e.to_string())?;
     let mut lines = text.lines();
-    let draw_std = crate::stats::sampling::draw_std(errors.distribution, errors.truncation_sigmas);
+    let errors = model.settings();
+    let largest_std = model.largest_std();
     let mut out = Vec::new();
     for (k, c) in prog.cases.iter().enumerate() {
         if errors.sigma_mm.get(k) != Some(&c.sigma_mm) {
@@ -176,7 +177,7 @@ fn restore(
             .ok_or_else(|| format!("{EXACT_RUNNING} holds too few or bad rows"))?;
         let case = CaseResult {
             sigma_mm: c.sigma_mm,
-            offset_std_mm: c.sigma_mm * draw_std,
+            offset_std_mm: c.sigma_mm * largest_std,
             samples,
             elapsed_s: c.elapsed_s,
         };
@@ -332,7 +333,7 @@ fn restore_or_reset(
         return Ok(fresh());
     };
     let n = run.study.errors.samples;
-    match restore(work, &p, &run.study.errors, n, run.nominal.std) {
+    match restore(work, &p, &run.model, n, run.nominal.std) {
         Ok(cases) => {
             eprintln!(
                 "--resume: {} of {} σ case{} kept from {}; running the rest",

@@ -114,13 +114,16 @@ impl Run {
     /// Builds the run of `study` for `spec`, reporting the phase "model".
     pub(crate) fn new(study: &Study, spec: &RunSpec, obs: &dyn Observe) -> Result<Run, AppError> {
         let study = prepare(study, spec)?;
+        // the error model on the section, before the folder is taken: a class that does not fit
+        // the section is refused with nothing written
+        let section =
+            crate::model::Section::new(&study.section).map_err(crate::sim::SimError::from)?;
+        let model = ErrorModel::new(&study.errors, &section).map_err(crate::sim::SimError::from)?;
         let start = crate::sim::start(&study.model())?;
         let (folder, study_hash) = take_folder(&study, Some(start), spec)?;
         obs.start("model", 0);
         let sim = Simulator::new(&study.model())?;
         debug_assert_eq!(sim.start(), start);
-        let model = ErrorModel::new(&study.errors, &sim.rail.section)
-            .map_err(crate::sim::SimError::from)?;
         if !spec.resume {
             write_resolved_study(&folder.work, &study, Some(&sim))?;
         }

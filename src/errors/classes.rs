@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{ModelError, Section};
+use crate::model::{ModelError, Section, invalid};
 use crate::study::{ClassRule, ClassSettings};
 
 /// Name of the implicit class of the supports in no listed class.
@@ -51,6 +51,14 @@ pub(crate) fn resolve(
             supports: members,
             sigma_ratio: c.sigma_ratio,
         });
+    }
+    if let Some(i) = out.iter().position(|c| c.supports.is_empty()) {
+        return Err(invalid(
+            &format!("errors.classes[{i}]"),
+            &settings[i].name,
+            "holds no support of this section: each of its supports is in an earlier class (a \
+             support belongs to the first class that names it)",
+        ));
     }
     let rest: Vec<usize> = free.filter(|&k| !taken[k]).collect();
     if !rest.is_empty() {

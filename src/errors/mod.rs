@@ -51,6 +51,14 @@ impl ErrorModel {
         let support: Vec<usize> = section.free_supports().collect();
         let x = support.iter().map(|&k| section.support_x[k]).collect();
         let classes = classes::resolve(&settings.classes, section)?;
+        if settings.allocation.is_some() && classes.len() < 2 {
+            return Err(crate::model::invalid(
+                "errors.classes",
+                format!("{} class", classes.len()),
+                "[errors.allocation] shares σ between at least two classes: the listed ones and \
+                 \"other\" (the supports in none); here every interior support is in one class",
+            ));
+        }
         let mut model = ErrorModel {
             settings: settings.clone(),
             support,
@@ -234,6 +242,15 @@ impl ErrorModel {
         !self.settings.is_correlated() && self.classes.is_empty()
     }
 
+    /// The largest norm of a row of A: the offset of that support is σ·(this)·(one standardised
+    /// draw) in distribution (1 for independent errors, √(1 + r²) with a long-wave part, the
+    /// largest ρ with classes).
+    pub fn largest_scale(&self) -> f64 {
+        (0..self.free_supports())
+            .map(|i| self.row_dot(i, i).sqrt())
+            .fold(0.0, f64::max)
+    }
+
     /// The largest std of one free support's offset per unit σ.
     pub fn largest_std(&self) -> f64 {
         self.marginal_std().into_iter().fold(0.0, f64::max)
@@ -252,7 +269,7 @@ impl ErrorModel {
     }
 
     /// Variance of one standardised draw.
-    fn draw_variance(&self) -> f64 {
+    pub(crate) fn draw_variance(&self) -> f64 {
         let e = &self.settings;
         draw_std(e.distribution, e.truncation_sigmas).powi(2)
     }

@@ -94,7 +94,7 @@ pub fn frontier(f: &Frontier, title: &str) -> Result<Option<String>, String> {
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at((a, b))
-                        + Circle::new((0, 0), 5, NOMINAL_RED.filled())
+                        + TriangleMarker::new((0, 0), 6, NOMINAL_RED.filled())
                         + Text::new(label, (9, -22), font.clone()),
                 ))
                 .map_err(err)?;

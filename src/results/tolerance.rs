@@ -115,6 +115,7 @@ pub fn tolerance_units() -> Units {
         ("common_objective_value", "log mm (Σ supports × ln(σ / 1 mm))"),
         ("geometric_mean_gain", "-"),
         ("search", "-"),
+        ("at_bound", "-"),
         ("expected_failures", "-"),
         ("surveys", "-"),
         ("resampled_fits", "-"),

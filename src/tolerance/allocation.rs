@@ -63,6 +63,9 @@ pub struct Allocation {
     pub evaluations: usize,
     /// Which search ran: "grid + Brent" or "Nelder–Mead".
     pub search: String,
+    /// Whether some class's ratio sits at 1/`max_ratio` or `max_ratio`: the optimum is then the
+    /// bound's, and the gain is set by `max_ratio`, not by the limits.
+    pub at_bound: bool,
     /// The allocation's own Monte Carlo at its σ* with seed + 1.
     pub confirmation: Confirmation,
     /// Wall time [s].
@@ -185,7 +188,7 @@ pub fn allocate(
     };
     let rho = obj.ratios(&u);
     let common = vec![1.0; classes.len()];
-    let done = finish(&obj, &rho, &common, ctx, t0, search)?;
+    let done = finish(&obj, bound, &rho, &common, ctx, t0, search)?;
     progress.finish();
     Ok(done)
 }
@@ -259,6 +262,7 @@ impl CostFunction for Clamped<'_, '_> {
 /// The allocation at ratios `rho`: its design with the confirmation, and the common σ*'s.
 fn finish(
     obj: &Objective,
+    bound: f64,
     rho: &[f64],
     common: &[f64],
     ctx: &Context,
@@ -304,6 +308,9 @@ fn finish(
         geometric_mean_gain: ((value - common_value) / total).exp() - 1.0,
         evaluations: obj.seen().len() + 1,
         search: search.into(),
+        at_bound: rho
+            .iter()
+            .any(|r| (r.ln().abs() - bound).abs() <= 1e-9 * bound.max(1.0)),
         confirmation: d
             .confirmation
             .ok_or("the allocation's confirmation did not run")?,

@@ -157,7 +157,9 @@ pub struct Design {
     pub sigma_star: f64,
     /// k of the tolerance.
     pub k_tolerance: f64,
-    /// The tolerance to specify, ± k·σ* [m].
+    /// The tolerance to specify from the design height [m]: ± k·σ* for independent errors,
+    /// ± k·σ*·(the largest scale of a support's offset) for a structured model (T_abs: k·σ*·√(1 + r²)
+    /// with a long-wave part, k·σ*·max ρ with classes).
     #[serde(rename = "tolerance_mm", with = "crate::units::mm")]
     pub tolerance: f64,
     /// Population standard deviation of the offsets sampled at σ* [m], of the support with the
@@ -314,7 +316,7 @@ fn answer(
         confidence: criteria.confidence,
         sigma_star: s,
         k_tolerance: k,
-        tolerance: k * s,
+        tolerance: k * s * ctx.model.largest_scale(),
         offset_std_at_sigma_star: s * ctx.model.largest_std(),
         error_model: ctx.model.describe(),
         specification: Some(ctx.model.specification(s, k)),

@@ -77,7 +77,8 @@ fn specification(model: &str, s: &Specification, h: &mut String) {
         h,
         "<p class=\"answer\">Error model: {}. Specify <b>± {} mm</b> from the design height and \
          <b>± {} mm</b> between adjacent supports (k = {} × the largest std of each: {} mm and \
-         {} mm, the latter across a {} m span); long-wave std r·σ* = {} mm.</p>",
+         {} mm, the latter across a {} m span; next to the two fixed end supports the difference is the \
+         support's own offset, held to the first); long-wave std r·σ* = {} mm.</p>",
         esc(model),
         num_span(
             SRC,
@@ -211,6 +212,12 @@ fn allocation_table(a: &Allocation, h: &mut String) {
         )
     });
     class_table("/allocation/classes", "sigma_mm", "σ_c [mm]", rows, h);
+    if a.at_bound {
+        h.push_str(
+            "<p>A ratio sits at its bound (<code>errors.allocation.max_ratio</code>): the limits \
+             would allow more, and the gain is set by the bound.</p>\n",
+        );
+    }
 }
 
 /// frontier.svg, when the run has a frontier with an admissible ray.

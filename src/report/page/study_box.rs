@@ -175,10 +175,50 @@ fn errors_text(s: &Study) -> String {
         Distribution::Uniform => format!("uniform on ±{t} σ"),
     };
     format!(
-        "support height offsets δ = σ z, z {dist}, independent per support, none at the two end \
-         supports; σ = {} mm",
+        "support height offsets δ = σ·A·z, z {dist}, {}, none at the two end supports; σ = {} mm",
+        structure_text(e),
         vals("/errors/sigma_mm", &e.sigma_mm)
     )
+}
+
+/// The error structure in words: A = I (independent), a correlation, a long-wave part, classes.
+fn structure_text(e: &crate::study::ErrorSettings) -> String {
+    let mut parts = Vec::new();
+    if let Some(l) = e.correlation_length_m {
+        parts.push(format!(
+            "exponentially correlated between supports (ℓ = {} m)",
+            crate::units::short(l)
+        ));
+    }
+    if let Some(l) = &e.long_wave {
+        parts.push(format!(
+            "a short-wave part of std σ plus a long-wave part of std {} × σ (ℓ = {} m)",
+            crate::units::short(l.sigma_ratio),
+            crate::units::short(l.correlation_length_m)
+        ));
+    }
+    if !e.classes.is_empty() {
+        let names: Vec<String> = e
+            .classes
+            .iter()
+            .map(|c| {
+                format!(
+                    "{} ρ = {}",
+                    esc(&c.name),
+                    crate::units::short(c.sigma_ratio)
+                )
+            })
+            .collect();
+        parts.push(format!(
+            "support classes ({}; the rest ρ = 1)",
+            names.join(", ")
+        ));
+    }
+    if parts.is_empty() {
+        "A = I: independent per support".into()
+    } else {
+        parts.join("; ")
+    }
 }
 
 /// The study's samples and seed, and the counts the result files hold (a command's

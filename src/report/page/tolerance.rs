@@ -25,9 +25,15 @@ fn mm(v: f64) -> f64 {
 pub(super) fn section(f: &ToleranceFile) -> String {
     let d = &f.design;
     let mut h = String::from("<h2>Tolerance</h2>\n");
+    let of = if d.error_model == "independent" {
+        "× σ*"
+    } else {
+        "× the largest std of a support from its design height; σ* is the model's σ, see the \
+         error model below"
+    };
     let _ = writeln!(
         h,
-        "<p class=\"answer\">Largest admissible σ* = {} mm; specify <b>± {} mm</b> (k = {} × σ*); \
+        "<p class=\"answer\">Largest admissible σ* = {} mm; specify <b>± {} mm</b> (k = {} {of}); \
          active limit <code>{}</code>. A support installed with σ* falls outside ±T with probability \
          {}.</p>",
         num_span(SRC, "/sigma_star_mm", mm(d.sigma_star), 3),

@@ -222,7 +222,8 @@ fn specification_lines(model: &str, s: &Specification) -> String {
     let _ = writeln!(
         t,
         "specify (k = {})        ±{:.1} mm from the design height (largest std {:.3} mm), ±{:.1} mm \
-         between adjacent supports (std of the difference {:.3} mm, across a {} m span)",
+         between adjacent supports (std of the difference {:.3} mm, across a {} m span; next to an \
+         end support the difference is the support's own offset, held to the first)",
         s.k,
         s.tolerance_abs_mm,
         s.absolute_std_mm,
@@ -315,6 +316,12 @@ fn allocation_lines(a: &Allocation) -> String {
         a.confirmation.samples,
         a.confirmation.seed
     );
+    if a.at_bound {
+        t.push_str(
+            "  a ratio sits at the bound 1/max_ratio or max_ratio: the limits would allow more, the \
+             gain is set by errors.allocation.max_ratio\n",
+        );
+    }
     t
 }
 

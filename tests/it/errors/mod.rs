@@ -4,3 +4,4 @@
 mod allocation_brute_force;
 mod limits_reproduce_independent;
 mod paper_models_confirmed;
+mod refused;

@@ -29,7 +29,7 @@ fn exponential_and_long_wave_sigma_star_confirmed() {
 }
 
 #[test]
-#[ignore = "paper scale (10 000 samples per model, about 1 min): scripts/validate"]
+#[ignore = "paper scale (10 000 samples per model, about 30 s): scripts/validate"]
 fn exponential_and_long_wave_sigma_star_confirmed_paper_scale() {
     check(10_000);
 }

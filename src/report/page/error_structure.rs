@@ -78,7 +78,7 @@ fn specification(model: &str, s: &Specification, h: &mut String) {
         "<p class=\"answer\">Error model: {}. Specify <b>± {} mm</b> from the design height and \
          <b>± {} mm</b> between adjacent supports (k = {} × the largest std of each: {} mm and \
          {} mm, the latter across a {} m span; next to the two fixed end supports the difference is the \
-         support's own offset, held to the first); long-wave std r·σ* = {} mm.</p>",
+         support's own offset, held to the ± T_abs above); long-wave std r·σ* = {} mm.</p>",
         esc(model),
         num_span(
             SRC,

@@ -351,7 +351,9 @@ fn limits(l: &LimitSettings, filter_hz: f64) -> Vec<Limit> {
             "k_tolerance",
             Some(l.k_tolerance),
             format!(
-                "the tolerance to specify is ±{} × σ*, σ* the largest admissible σ",
+                "the tolerance to specify is ±{} × σ* for independent errors, σ* the largest \
+                 admissible σ (× the largest scale of a support's offset for a structured error \
+                 model)",
                 l.k_tolerance
             ),
         ),

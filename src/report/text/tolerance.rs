@@ -223,7 +223,7 @@ fn specification_lines(model: &str, s: &Specification) -> String {
         t,
         "specify (k = {})        ±{:.1} mm from the design height (largest std {:.3} mm), ±{:.1} mm \
          between adjacent supports (std of the difference {:.3} mm, across a {} m span; next to an \
-         end support the difference is the support's own offset, held to the first)",
+         end support the difference is the support's own offset, held to ±T_abs)",
         s.k,
         s.tolerance_abs_mm,
         s.absolute_std_mm,

@@ -76,6 +76,10 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
             crate::study::JudgedIndicators::Filtered => "filtered",
         }
         .into(),
+        error_model: crate::model::Section::new(&study.section)
+            .ok()
+            .and_then(|s| crate::errors::ErrorModel::new(&study.errors, &s).ok())
+            .map_or_else(|| "see each layout".into(), |m| m.describe()),
         regular_length_m: spans.regular_length_m,
         window_length_m: spans.window_length_m,
         layouts: r.layouts.iter().map(LayoutReport::from).collect(),

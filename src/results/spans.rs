@@ -17,6 +17,7 @@ pub fn spans_units() -> Units {
         ("format_version", "-"),
         ("seed", "-"),
         ("samples", "-"),
+        ("error_model", "-"),
         ("regular_length_m", "m"),
         ("window_length_m", "m"),
         ("span_m", "m"),
@@ -278,6 +279,10 @@ pub struct SpansReport {
     pub samples: usize,
     /// Indicators judged by the std and force limits: raw or filtered.
     pub indicators: String,
+    /// The error model in words, as tolerance.json's `error_model` (every layout's σ* is the σ of
+    /// its ray, its `tolerance_mm` ±T_abs).
+    #[serde(default)]
+    pub error_model: String,
     /// Layout rule constants: regular spans = round(regular_length_m / L), window spans =
     /// round(window_length_m / L) [m].
     pub regular_length_m: f64,

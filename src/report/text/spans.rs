@@ -22,6 +22,15 @@ pub fn spans_table(r: &SpansReport) -> String {
         r.seed,
         r.indicators
     );
+    if !r.error_model.is_empty() && r.error_model != "independent" {
+        let _ = writeln!(
+            t,
+            "error model: {}; σ* is its σ, T is ±T_abs from the design height (k·σ*·the largest \
+             scale of a support's offset); ±T_adj: `ocrtol tolerance` on a layout \
+             (--write-layouts)",
+            r.error_model
+        );
+    }
     let keys = param_keys(r);
     column_heads(&keys, &mut t);
     for l in &r.layouts {

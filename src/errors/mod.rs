@@ -28,6 +28,16 @@ use crate::model::{ModelError, Section};
 use crate::stats::sampling::{draw_std, standard_draws};
 use crate::study::{Correlation, ErrorSettings};
 
+/// How [`ErrorModel::describe`] names the paper case (independent, no long-wave part, no
+/// classes): `error_model` in tolerance.json and spans.json.
+pub const INDEPENDENT: &str = "independent";
+
+/// Whether an `error_model` text names a structured model (empty: a file written before the
+/// field existed, which held independent errors).
+pub fn is_structured(error_model: &str) -> bool {
+    !error_model.is_empty() && error_model != INDEPENDENT
+}
+
 /// The error model of one section: its settings, the positions of its free supports, and A.
 #[derive(Debug, Clone)]
 pub struct ErrorModel {
@@ -115,12 +125,10 @@ impl ErrorModel {
 
     /// The same model with long-wave ratio `r` (a model without `[errors.long_wave]` keeps none).
     pub fn with_long_wave_ratio(&self, r: f64) -> Self {
-        let mut m = self.clone();
-        if let Some(l) = &mut m.settings.long_wave {
-            l.sigma_ratio = r;
+        match &self.settings.long_wave {
+            Some(l) => self.with_long_wave(r, l.correlation_length_m),
+            None => self.clone(),
         }
-        m.rebuild();
-        m
     }
 
     /// The same model with a long-wave part of ratio `r` and correlation length `ell` [m].
@@ -221,7 +229,7 @@ impl ErrorModel {
             (Correlation::Exponential, Some(l)) => {
                 format!("exponential correlation, ℓ = {} m", crate::units::short(l))
             }
-            _ => "independent".to_string(),
+            _ => INDEPENDENT.to_string(),
         };
         if let Some(l) = &e.long_wave {
             s = format!(
@@ -235,11 +243,6 @@ impl ErrorModel {
             s = format!("{s}; {} support classes", self.classes.len());
         }
         s
-    }
-
-    /// Whether the model is the paper case: independent, no long-wave part, no classes.
-    pub fn is_independent(&self) -> bool {
-        !self.settings.is_correlated() && self.classes.is_empty()
     }
 
     /// The largest norm of a row of A: the offset of that support is σ·(this)·(one standardised

@@ -50,18 +50,6 @@ pub fn draw_std(dist: Distribution, trunc: f64) -> f64 {
     }
 }
 
-/// Standardised draws z (one per free support, `nk`) of sample `i` under the study's error
-/// model `[errors]` (seed, distribution, truncation).
-pub fn sample_draws(errors: &crate::study::ErrorSettings, nk: usize, i: usize) -> Vec<f64> {
-    standard_draws(
-        errors.seed,
-        i as u64,
-        nk,
-        errors.distribution,
-        errors.truncation_sigmas,
-    )
-}
-
 /// Offsets [m] of every support for draws `z` of the free supports and σ [m]: the two end
 /// supports get 0.
 pub fn offsets(z: &[f64], sigma: f64) -> Vec<f64> {

@@ -15,8 +15,10 @@ pub(crate) fn covariance(x: &[f64], p: &Params, noise: f64) -> Mat<f64> {
         p.long_wave_sigma_m * p.long_wave_sigma_m,
         p.correlation_length_m,
     );
-    Mat::from_fn(x.len(), x.len(), |i, j| {
-        let c = l2 * (-(x[i] - x[j]).abs() / ell).exp();
+    let n = x.len();
+    let corr = crate::errors::exponential_correlation(x, ell);
+    Mat::from_fn(n, n, |i, j| {
+        let c = l2 * corr[i * n + j];
         if i == j { c + s2 } else { c }
     })
 }

@@ -23,7 +23,7 @@ pub(super) fn section(f: &ToleranceFile) -> String {
     if let Some(s) = d
         .specification
         .as_ref()
-        .filter(|_| d.error_model != "independent")
+        .filter(|_| crate::errors::is_structured(&d.error_model))
     {
         specification(&d.error_model, s, &mut h);
     }

@@ -25,7 +25,7 @@ fn mm(v: f64) -> f64 {
 pub(super) fn section(f: &ToleranceFile) -> String {
     let d = &f.design;
     let mut h = String::from("<h2>Tolerance</h2>\n");
-    let of = if d.error_model == "independent" {
+    let of = if !crate::errors::is_structured(&d.error_model) {
         "× σ*"
     } else {
         "× the largest std of a support from its design height; σ* is the model's σ, see the \

@@ -22,7 +22,7 @@ pub fn spans_table(r: &SpansReport) -> String {
         r.seed,
         r.indicators
     );
-    if !r.error_model.is_empty() && r.error_model != "independent" {
+    if crate::errors::is_structured(&r.error_model) {
         let _ = writeln!(
             t,
             "error model: {}; σ* is its σ, T is ±T_abs from the design height (k·σ*·the largest \

@@ -41,7 +41,7 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
     match r
         .specification
         .as_ref()
-        .filter(|_| r.error_model != "independent")
+        .filter(|_| crate::errors::is_structured(&r.error_model))
     {
         Some(spec) => t.push_str(&specification_lines(&r.error_model, spec)),
         None => {

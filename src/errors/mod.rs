@@ -10,6 +10,7 @@
 //! draws z from its own stream (seed, i); the first n draws are the independent model's, so
 //! r = 0 or ℓ → 0 reproduce it bit for bit. Pure: no files, no terminal.
 
+pub mod assembly;
 pub mod classes;
 mod exponential;
 pub mod fit;

@@ -72,8 +72,21 @@ impl RailModel {
         rail.validate()?;
         flange.validate()?;
         damping.validate()?;
-        let props = rail.beam_props();
         let mesh = Mesh::new(section, rail.element_length_m);
+        Self::on_mesh(section, mesh, rail, flange, damping, lib)
+    }
+
+    /// [`RailModel::with_library`] on a given mesh of `section` (e.g. one that follows moved
+    /// supports, [`Mesh::follow`]); settings already validated.
+    pub fn on_mesh(
+        section: &Section,
+        mesh: Mesh,
+        rail: &RailSettings,
+        flange: &FlangeSettings,
+        damping: &DampingSettings,
+        lib: &ElementLibrary,
+    ) -> Result<Self, ModelError> {
+        let props = rail.beam_props();
         let n = 2 * mesh.node_x.len();
         let mut k = SymBand::zeros(n, KD);
         let mut m = SymBand::zeros(n, KD);
@@ -90,8 +103,8 @@ impl RailModel {
                 f_gravity[2 * e + r] += el.load[r];
             }
         }
-        for &node in &mesh.support_node {
-            k.add(2 * node, 2 * node, section.support_stiffness);
+        for (s, &node) in mesh.support_node.iter().enumerate() {
+            k.add(2 * node, 2 * node, section.stiffness_of(s));
         }
         for &node in &mesh.flange_node {
             m.add(2 * node, 2 * node, flange.mass_kg);
@@ -124,17 +137,14 @@ impl RailModel {
     pub fn support_load(&self, heights: &[f64]) -> Vec<f64> {
         let mut f = vec![0.0; self.ndof()];
         for (s, &node) in self.mesh.support_node.iter().enumerate() {
-            f[2 * node] += self.section.support_stiffness * heights[s];
+            f[2 * node] += self.section.stiffness_of(s) * heights[s];
         }
         f
     }
 
     /// Unit load of support `s` raised by 1 m: the derivative of the static load w.r.t. its offset.
     pub fn support_unit_load(&self, s: usize) -> (usize, f64) {
-        (
-            2 * self.mesh.support_node[s],
-            self.section.support_stiffness,
-        )
+        (2 * self.mesh.support_node[s], self.section.stiffness_of(s))
     }
 
     /// Contact shape at position `x` [m], searching from element `hint`.

@@ -130,6 +130,9 @@ pub struct Section {
     pub support_height: Vec<f64>,
     /// Support stiffness [N/m].
     pub support_stiffness: f64,
+    /// Per-support factor on `support_stiffness` (an installed section's stiffness errors,
+    /// kᵢ = k·factorᵢ); None: every support has `support_stiffness` exactly.
+    pub stiffness_factor: Option<Vec<f64>>,
     /// Flange positions [m].
     pub flange_x: Vec<f64>,
 }
@@ -157,6 +160,7 @@ impl Section {
             support_x,
             support_height,
             support_stiffness: s.support_stiffness_n_per_m,
+            stiffness_factor: None,
             flange_x,
         })
     }
@@ -169,6 +173,14 @@ impl Section {
     /// Total length [m].
     pub fn length(&self) -> f64 {
         *self.support_x.last().unwrap()
+    }
+
+    /// Stiffness of support `s` [N/m]: `support_stiffness`, times its factor when one is set.
+    pub fn stiffness_of(&self, s: usize) -> f64 {
+        match &self.stiffness_factor {
+            Some(f) => self.support_stiffness * f[s],
+            None => self.support_stiffness,
+        }
     }
 
     /// Indices of the supports that receive installation errors (all but the two end supports).
@@ -243,6 +255,37 @@ impl Mesh {
             flange_node: section.flange_x.iter().map(|&x| find(x)).collect(),
             node_x,
         }
+    }
+
+    /// The mesh of `moved`, a section whose supports and flanges are those of `section` (this
+    /// mesh's section) moved along the track without changing their order: every stretch
+    /// between two key points keeps its number of elements, its nodes spaced evenly over the
+    /// moved stretch, so node and element indices are unchanged and a stretch whose ends did
+    /// not move keeps its nodes bit for bit. None when the key points' order or count changes.
+    pub fn follow(&self, section: &Section, moved: &Section) -> Option<Self> {
+        let (old, new) = (key_points(section), key_points(moved));
+        if old.len() != new.len() || new.windows(2).any(|w| w[1] <= w[0]) {
+            return None;
+        }
+        let node_of = |x: f64| self.node_x.iter().position(|&nx| (nx - x).abs() < 1e-9);
+        let key_nodes: Vec<usize> = old.iter().map(|&x| node_of(x)).collect::<Option<_>>()?;
+        let mut node_x = vec![new[0]];
+        for (w, n) in new.windows(2).zip(key_nodes.windows(2)) {
+            let (len, ne) = (w[1] - w[0], n[1] - n[0]);
+            for k in 1..=ne {
+                node_x.push(if k == ne {
+                    w[1]
+                } else {
+                    w[0] + len * k as f64 / ne as f64
+                });
+            }
+        }
+        let position = |x: &f64| new.iter().position(|k| k == x).map(|i| key_nodes[i]);
+        Some(Self {
+            support_node: moved.support_x.iter().map(position).collect::<Option<_>>()?,
+            flange_node: moved.flange_x.iter().map(position).collect::<Option<_>>()?,
+            node_x,
+        })
     }
 
     /// Number of elements.

@@ -17,7 +17,8 @@ use crate::model::band::BandLdlt;
 use crate::model::modal::modal_basis;
 use crate::model::{
     ContactSettings, ContactShape, DampingSettings, FlangeSettings, ModelError, Pantograph,
-    PantographSettings, RailModel, RailSettings, Section, SectionSettings, invalid,
+    ElementLibrary, PantographSettings, RailModel, RailSettings, Section, SectionSettings,
+    invalid,
 };
 
 /// Everything a single simulation depends on (the physical tables of a study file).
@@ -239,23 +240,6 @@ impl Simulator {
             RailModel::with_library(&section, &s.rail, &s.flange, &s.damping, &parts.elements)?;
         let dt = s.run.dt();
         let speed = s.run.speed();
-        let len = section.length();
-        let mut shapes = Vec::with_capacity(steps + 1);
-        let mut hint = 0;
-        for n in 0..=steps {
-            let x = (x_start + speed * dt * n as f64).min(len);
-            let cs = rail.contact_shape(x, hint);
-            hint = cs.element;
-            shapes.push(cs);
-        }
-        let h = speed * dt;
-        let (x_lo, x_hi) = ((x_start - h).max(0.0), (x_start + h).min(len));
-        let start_stencil = (
-            rail.contact_shape(x_lo, 0),
-            rail.contact_shape(x_hi, 0),
-            (x_hi - x_lo) / speed,
-        );
-        let run_in = run_in(s);
         let xs = |n: usize| x_start + speed * dt * n as f64;
         let first = (0..=steps)
             .find(|&n| xs(n) >= window.0 - 1e-9)
@@ -271,21 +255,14 @@ impl Simulator {
             .filter(s.window.filter_order, s.window.filter_cutoff_hz, 1.0 / dt)
             .map_err(|why| invalid("window.filter_cutoff_hz", s.window.filter_cutoff_hz, &why))?;
         let coeffs = Coeffs::new(s.run.integrator, dt, s.run.hht_alpha);
-        let k_factor = rail.k.ldlt().ok_or(ModelError::Singular {
-            what: "rail stiffness",
-        })?;
-        let backend = match s.run.solver {
-            Solver::Banded => Backend::Banded(Box::new(BandedData::new(&rail, coeffs)?)),
-            Solver::Modal => {
-                let basis = modal_basis(&rail.k, &rail.m, s.run.modal_cutoff_hz, rail.ndof())?;
-                Backend::Modal(Box::new(ModalData::new(basis, rail.rayleigh, coeffs)))
-            }
-        };
         let pan = PanStep::new(&Pantograph::new(&s.pantograph), coeffs);
-        let mut u_static = rail.f_gravity.clone();
-        let fh = rail.support_load(&section.support_height);
-        u_static.iter_mut().zip(&fh).for_each(|(a, b)| *a += b);
-        k_factor.solve_in_place(&mut u_static);
+        let RailParts {
+            shapes,
+            start_stencil,
+            k_factor,
+            backend,
+            u_static,
+        } = RailParts::new(&rail, s, x_start, steps)?;
         Ok(Self {
             kp: s.contact.stiffness_n_per_m,
             settings: s.clone(),
@@ -300,11 +277,44 @@ impl Simulator {
             filter,
             shapes,
             start_stencil,
-            run_in,
+            run_in: run_in(s),
             k_factor,
             backend,
             pan,
             u_static,
+        })
+    }
+
+    /// The simulator of the same run (window, start, time steps, filter, pantograph) on the
+    /// installed section `section`: this simulator's section with its supports' stiffnesses
+    /// changed or its supports and flanges moved along the track (in their order), meshed by
+    /// [`Mesh::follow`](crate::model::Mesh::follow) so that the mesh keeps its topology. The
+    /// window and the start stay where the nominal section puts them. On the nominal section
+    /// itself it equals this simulator bit for bit.
+    pub fn installed(&self, section: &Section, lib: &ElementLibrary) -> Result<Self, SimError> {
+        let s = &self.settings;
+        let mesh = self.rail.mesh.follow(&self.rail.section, section).ok_or_else(|| {
+            SimError::Invalid {
+                key: "errors".into(),
+                value: "moved supports or flanges".into(),
+                why: "the installed section must keep the order of its supports and flanges"
+                    .into(),
+            }
+        })?;
+        let rail = RailModel::on_mesh(section, mesh, &s.rail, &s.flange, &s.damping, lib)?;
+        let parts = RailParts::new(&rail, s, self.x_start, self.steps)?;
+        Ok(Self {
+            rail,
+            shapes: parts.shapes,
+            start_stencil: parts.start_stencil,
+            k_factor: parts.k_factor,
+            backend: parts.backend,
+            u_static: parts.u_static,
+            settings: self.settings.clone(),
+            filter: self.filter.clone(),
+            pan: self.pan.clone(),
+            window_steps: self.window_steps.clone(),
+            ..*self
         })
     }
 
@@ -512,9 +522,64 @@ impl Simulator {
             .iter()
             .enumerate()
             .map(|(s, &node)| {
-                sec.support_stiffness * (sec.support_height[s] + offsets[s] - u[2 * node])
+                sec.stiffness_of(s) * (sec.support_height[s] + offsets[s] - u[2 * node])
             })
             .collect()
+    }
+}
+
+/// What a simulator derives from its rail model: the contact shape of every record, the
+/// start stencil, the static factorisation, the solver data and the static equilibrium.
+struct RailParts {
+    shapes: Vec<ContactShape>,
+    start_stencil: (ContactShape, ContactShape, f64),
+    k_factor: BandLdlt,
+    backend: Backend,
+    u_static: Vec<f64>,
+}
+
+impl RailParts {
+    fn new(rail: &RailModel, s: &ModelSettings, x_start: f64, steps: usize) -> Result<Self, SimError> {
+        let dt = s.run.dt();
+        let speed = s.run.speed();
+        let len = rail.section.length();
+        let mut shapes = Vec::with_capacity(steps + 1);
+        let mut hint = 0;
+        for n in 0..=steps {
+            let x = (x_start + speed * dt * n as f64).min(len);
+            let cs = rail.contact_shape(x, hint);
+            hint = cs.element;
+            shapes.push(cs);
+        }
+        let h = speed * dt;
+        let (x_lo, x_hi) = ((x_start - h).max(0.0), (x_start + h).min(len));
+        let start_stencil = (
+            rail.contact_shape(x_lo, 0),
+            rail.contact_shape(x_hi, 0),
+            (x_hi - x_lo) / speed,
+        );
+        let coeffs = Coeffs::new(s.run.integrator, dt, s.run.hht_alpha);
+        let k_factor = rail.k.ldlt().ok_or(ModelError::Singular {
+            what: "rail stiffness",
+        })?;
+        let backend = match s.run.solver {
+            Solver::Banded => Backend::Banded(Box::new(BandedData::new(rail, coeffs)?)),
+            Solver::Modal => {
+                let basis = modal_basis(&rail.k, &rail.m, s.run.modal_cutoff_hz, rail.ndof())?;
+                Backend::Modal(Box::new(ModalData::new(basis, rail.rayleigh, coeffs)))
+            }
+        };
+        let mut u_static = rail.f_gravity.clone();
+        let fh = rail.support_load(&rail.section.support_height);
+        u_static.iter_mut().zip(&fh).for_each(|(a, b)| *a += b);
+        k_factor.solve_in_place(&mut u_static);
+        Ok(Self {
+            shapes,
+            start_stencil,
+            k_factor,
+            backend,
+            u_static,
+        })
     }
 }
 

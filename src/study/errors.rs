@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::assembly_errors::{MultiFidelitySettings, PositionErrors, StiffnessErrors};
+
 use super::error_structure::{
     AllocationSettings, ClassSettings, Correlation, LongWaveSettings, SurveyFitSettings,
     check_classes, check_correlation,
@@ -53,6 +55,18 @@ pub struct ErrorSettings {
     /// `ocrtol errors-fit`). Optional.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub survey_fit: Option<SurveyFitSettings>,
+    /// Support stiffness errors (`[errors.support_stiffness]`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub support_stiffness: Option<StiffnessErrors>,
+    /// Support position errors along the track (`[errors.support_position]`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub support_position: Option<PositionErrors>,
+    /// Flange position errors within their spans (`[errors.flange_position]`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flange_position: Option<PositionErrors>,
+    /// The multi-fidelity Monte Carlo of those errors (`[errors.multifidelity]`). Optional.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub multifidelity: Option<MultiFidelitySettings>,
 }
 
 impl Default for ErrorSettings {
@@ -69,6 +83,10 @@ impl Default for ErrorSettings {
             classes: Vec::new(),
             allocation: None,
             survey_fit: None,
+            support_stiffness: None,
+            support_position: None,
+            flange_position: None,
+            multifidelity: None,
         }
     }
 }
@@ -104,12 +122,60 @@ impl ErrorSettings {
         self.validate_structure()
     }
 
+    /// Whether any error beyond the heights is present at a level > 0 (a stiffness cv, a
+    /// support or flange position σ): then the response is not affine in the errors and
+    /// `tolerance` and `montecarlo` take the multi-fidelity method. At level 0 (or absent)
+    /// every result is today's, bit for bit.
+    pub fn has_assembly_errors(&self) -> bool {
+        self.support_stiffness.as_ref().is_some_and(|s| s.cv > 0.0)
+            || self.support_position.as_ref().is_some_and(|p| p.sigma_mm > 0.0)
+            || self.flange_position.as_ref().is_some_and(|p| p.sigma_mm > 0.0)
+    }
+
+    /// The multi-fidelity settings (default when not written).
+    pub fn multifidelity_or_default(&self) -> MultiFidelitySettings {
+        self.multifidelity.clone().unwrap_or_default()
+    }
+
     /// Whether offsets of different supports are correlated (a correlation or a long-wave part).
     pub fn is_correlated(&self) -> bool {
         self.correlation != Correlation::Independent || self.long_wave.is_some()
     }
 
+    fn validate_assembly(&self) -> Result<(), ModelError> {
+        if let Some(s) = &self.support_stiffness {
+            s.validate()?;
+        }
+        if let Some(p) = &self.support_position {
+            p.validate("errors.support_position")?;
+        }
+        if let Some(p) = &self.flange_position {
+            p.validate("errors.flange_position")?;
+        }
+        if let Some(m) = &self.multifidelity {
+            m.validate()?;
+        }
+        if !self.has_assembly_errors() {
+            return Ok(());
+        }
+        for (given, key) in [
+            (self.allocation.is_some(), "errors.allocation"),
+            (self.survey_fit.is_some(), "errors.survey_fit"),
+        ] {
+            if given {
+                return Err(invalid(
+                    key,
+                    "given",
+                    "is not built for stiffness or position errors (their multi-fidelity \
+                     method judges one error model at a time): remove it or the other errors",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn validate_structure(&self) -> Result<(), ModelError> {
+        self.validate_assembly()?;
         check_correlation(self.correlation, self.correlation_length_m)?;
         if let Some(l) = &self.long_wave {
             l.validate()?;

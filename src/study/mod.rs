@@ -1,6 +1,7 @@
 //! Study files: one TOML file describes a whole study. Every key has the docs/model.md default, so a
 //! study file writes only what differs. Units are in the key names.
 
+pub mod assembly_errors;
 pub mod bounds;
 pub mod budget;
 pub mod error_structure;
@@ -11,6 +12,7 @@ pub mod warnings;
 
 use serde::{Deserialize, Serialize};
 
+pub use assembly_errors::{MultiFidelitySettings, PositionErrors, StiffnessErrors};
 pub use budget::{MAX_ELEMENTS, MAX_STEPS};
 pub use error_structure::{
     AllocationSettings, ClassRule, ClassSettings, Correlation, FittedErrors, LongWaveSettings,

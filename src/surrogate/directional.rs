@@ -243,3 +243,68 @@ impl AffineSurrogate<'_> {
         out
     }
 }
+
+/// First touches and raw window moments of one series family a(t) + σ·h(t) over every record
+/// (a and h of length `records`), judged as [`AffineSurrogate::first_touches`] and
+/// [`AffineSurrogate::window_moments`] judge F_nom + σ·G·z: from record `law_from`, the window
+/// `win`, up to record `relevant`. The filtered touches are not computed (∞).
+pub fn along_series(
+    a: &[f64],
+    h: &[f64],
+    win: std::ops::Range<usize>,
+    law_from: usize,
+    relevant: usize,
+    levels: Levels,
+) -> (Touches, AffineMoments) {
+    let mut t = Touches {
+        loss_window: f64::INFINITY,
+        loss_outside: f64::INFINITY,
+        loss_before: f64::INFINITY,
+        max: f64::INFINITY,
+        min: f64::INFINITY,
+        filtered_max: f64::INFINITY,
+        filtered_min: f64::INFINITY,
+    };
+    for r in law_from..relevant.min(a.len()) {
+        let (f, s) = (a[r], h[r]);
+        if win.contains(&r) {
+            touch(&mut t.loss_window, f, s);
+            if let Some(fx) = levels.max_n {
+                touch(&mut t.max, fx - f, -s);
+            }
+            if let Some(fm) = levels.min_n {
+                touch(&mut t.min, f - fm, s);
+            }
+        } else {
+            touch(&mut t.loss_outside, f, s);
+            if r < win.start {
+                touch(&mut t.loss_before, f, s);
+            }
+        }
+    }
+    (t, series_moments(&a[win.clone()], &h[win]))
+}
+
+/// Mean and population variance of a + σ·h over the records given (shifted sums, so that
+/// the variance does not cancel).
+fn series_moments(a: &[f64], h: &[f64]) -> AffineMoments {
+    let n = a.len() as f64;
+    let (sa, sh) = (a[0], h[0]);
+    let (mut s1a, mut s1h, mut saa, mut sah, mut shh) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (&x, &y) in a.iter().zip(h) {
+        let (x, y) = (x - sa, y - sh);
+        s1a += x;
+        s1h += y;
+        saa += x * x;
+        sah += x * y;
+        shh += y * y;
+    }
+    let (ma, mh) = (s1a / n, s1h / n);
+    AffineMoments {
+        m0: sa + ma,
+        mu: sh + mh,
+        v0: (saa / n - ma * ma).max(0.0),
+        c: sah / n - ma * mh,
+        q: (shh / n - mh * mh).max(0.0),
+    }
+}

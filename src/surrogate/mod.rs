@@ -3,10 +3,12 @@
 
 pub mod affine;
 pub mod directional;
+pub mod installed;
 pub mod montecarlo;
 pub mod rare;
 mod rows;
 pub mod section_rows;
+pub mod tangent;
 
 pub use affine::{AffineSurrogate, SampleMethod, SampleResult};
 pub use directional::{AffineMoments, Levels, Touches, WindowMoments};

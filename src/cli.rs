@@ -67,9 +67,10 @@ pub struct ToleranceArgs {
     /// Samples (default: the study's `errors.samples`).
     #[arg(long)]
     pub samples: Option<usize>,
-    /// Exact thresholds (default) or root search.
-    #[arg(long, value_enum, default_value_t = tolerance::Method::Exact)]
-    pub method: tolerance::Method,
+    /// Exact thresholds (default) or root search; with stiffness or position errors
+    /// multifidelity (their default) or direct.
+    #[arg(long, value_enum)]
+    pub method: Option<tolerance::Method>,
     /// Also σ* along each ratio of `[errors.long_wave] frontier_ratios` (frontier.csv, the
     /// report's frontier figure).
     #[arg(long)]

@@ -5,6 +5,7 @@
 //! ([`Run::surrogate`]) once per command.
 
 use crate::errors::ErrorModel;
+use crate::errors::assembly::{AssemblyErrors, Levels};
 use std::path::PathBuf;
 
 use super::run_dir::{self, Identity, Keep, RunDir, Want};
@@ -92,6 +93,53 @@ pub(crate) fn take_folder(
     Ok((rd, hash))
 }
 
+/// The study's stiffness and position errors on `section` (None when it has none at a level
+/// > 0), refused with the key named where the section cannot take them or the limits judge
+/// filtered indicators (the multi-fidelity method judges the raw force).
+pub(crate) fn assembly_errors(
+    study: &Study,
+    section: &crate::model::Section,
+) -> Result<Option<AssemblyErrors>, AppError> {
+    if !study.errors.has_assembly_errors() {
+        return Ok(None);
+    }
+    if study.limits.indicators == crate::study::JudgedIndicators::Filtered {
+        return Err(AppError::BadInput(
+            "limits.indicators = \"filtered\": with stiffness or position errors the limits \
+             judge the raw force (the multi-fidelity method has no filtered indicators): use \
+             \"raw\""
+                .into(),
+        ));
+    }
+    let a = AssemblyErrors::new(&study.errors, section).map_err(crate::sim::SimError::from)?;
+    for (key, levels) in table_levels(study) {
+        a.check_levels(levels)
+            .map_err(|e| AppError::BadInput(format!("{key}: {e}")))?;
+    }
+    Ok(Some(a))
+}
+
+/// The levels of the table rows that the study lists explicitly (the default levels that a
+/// section cannot take are left out of the table instead).
+fn table_levels(study: &Study) -> Vec<(&'static str, Levels)> {
+    let base = Levels::of(&study.errors);
+    let mut out = Vec::new();
+    for (key, p, is_support) in [
+        ("errors.support_position.levels_mm", &study.errors.support_position, true),
+        ("errors.flange_position.levels_mm", &study.errors.flange_position, false),
+    ] {
+        for l in p.iter().flat_map(|p| p.levels_mm.iter().flatten()) {
+            let lv = if is_support {
+                Levels { support_sigma: l * 1e-3, ..base }
+            } else {
+                Levels { flange_sigma: l * 1e-3, ..base }
+            };
+            out.push((key, lv));
+        }
+    }
+    out
+}
+
 /// One section's run: everything a modelling command needs, built once.
 pub(crate) struct Run {
     /// The validated study with the overrides applied.
@@ -100,6 +148,9 @@ pub(crate) struct Run {
     pub sim: Simulator,
     /// The error model on its section (δ = σ·A·z).
     pub model: ErrorModel,
+    /// The errors that change the system matrices (stiffness, positions), when the study has
+    /// any at a level > 0.
+    pub assembly: Option<AssemblyErrors>,
     /// Window indicators of the nominal section.
     pub nominal: Indicators,
     /// Fingerprint of the resolved study.
@@ -119,6 +170,7 @@ impl Run {
         let section =
             crate::model::Section::new(&study.section).map_err(crate::sim::SimError::from)?;
         let model = ErrorModel::new(&study.errors, &section).map_err(crate::sim::SimError::from)?;
+        let assembly = assembly_errors(&study, &section)?;
         let start = crate::sim::start(&study.model())?;
         let (folder, study_hash) = take_folder(&study, Some(start), spec)?;
         obs.start("model", 0);
@@ -134,6 +186,7 @@ impl Run {
             study,
             sim,
             model,
+            assembly,
             nominal,
             study_hash,
             folder,

@@ -17,6 +17,7 @@ use crate::surrogate::AffineSurrogate;
 use crate::tolerance::allocation::allocate;
 use crate::tolerance::expected::expected_failures;
 use crate::tolerance::frontier::{NEEDS_LONG_WAVE, frontier};
+use crate::tolerance::multifidelity::{MfDesign, MfRun, mf_design};
 use crate::tolerance::{Criteria, DesignSettings, Method, design};
 
 /// Options of the command line that override the study.
@@ -24,8 +25,8 @@ use crate::tolerance::{Criteria, DesignSettings, Method, design};
 pub struct TolOptions {
     /// Samples (default: the study's `errors.samples`).
     pub samples: Option<usize>,
-    /// Exact (default) or search.
-    pub method: Method,
+    /// `--method` (None: exact, or multifidelity with stiffness or position errors).
+    pub method: Option<Method>,
     /// Output folder.
     pub out: Option<PathBuf>,
     /// Show progress bars on stderr.
@@ -47,6 +48,7 @@ pub const TOL_BYTES_PER_SAMPLE: u64 = 400;
 pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBuf), AppError> {
     let t0 = Instant::now();
     let bars = Bars::new(o.progress);
+    let method = resolve_method(study, o)?;
     let spec = RunSpec {
         command: "tolerance",
         result: TOLERANCE,
@@ -60,7 +62,7 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
         report: o.report,
         identity: vec![(
             "method",
-            serde_json::to_value(o.method).expect("method serialises"),
+            serde_json::to_value(method).expect("method serialises"),
         )],
     };
     if o.frontier && study.errors.long_wave.is_none() {
@@ -69,7 +71,18 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
     let run = Run::new(study, &spec, &bars)?;
     let sur = run.surrogate(&bars);
     let ctx = run.context(&sur);
-    let d = design(&ctx, &DesignSettings::tolerance(o.method), &bars)?;
+    let d = design(&ctx, &DesignSettings::tolerance(method), &bars)?;
+    let multifidelity = match &run.assembly {
+        Some(a) => Some(assembly_design(
+            &run,
+            &ctx,
+            a,
+            method,
+            (d.sigma_star, &d.active_limit),
+            &bars,
+        )?),
+        None => None,
+    };
     let frontier = if o.frontier {
         frontier(&ctx, &bars)
     } else {
@@ -92,11 +105,76 @@ pub fn tolerance(study: &Study, o: &TolOptions) -> Result<(ToleranceFile, PathBu
         frontier,
         allocation,
         expected_failures,
+        multifidelity,
         elapsed_s: t0.elapsed().as_secs_f64(),
         phases_s: bars.phases(),
     };
     write(&run, &sur, &file)?;
     Ok((file, run.dir()))
+}
+
+/// The method of a run: `--method`, by default exact, or multifidelity with stiffness or
+/// position errors; refuses a method that does not fit the study's errors (exit 2).
+fn resolve_method(study: &Study, o: &TolOptions) -> Result<Method, AppError> {
+    let assembly = study.errors.has_assembly_errors();
+    let method = o.method.unwrap_or(if assembly {
+        Method::Multifidelity
+    } else {
+        Method::Exact
+    });
+    if assembly && !method.is_assembly() {
+        return Err(AppError::BadInput(format!(
+            "--method {}: the study has stiffness or position errors, which change the system \
+             matrices, so the affine map is not the simulation: use --method multifidelity \
+             (their default) or --method direct",
+            method.as_str()
+        )));
+    }
+    if !assembly && method.is_assembly() {
+        return Err(AppError::BadInput(format!(
+            "--method {}: judges stiffness or position errors ([errors.support_stiffness], \
+             [errors.support_position], [errors.flange_position] at a level > 0), and the study \
+             has none: use --method exact (the default) or search",
+            method.as_str()
+        )));
+    }
+    if assembly && o.frontier {
+        return Err(AppError::BadInput(
+            "--frontier: not built for stiffness or position errors (it runs the exact method \
+             along long-wave ratios)"
+                .into(),
+        ));
+    }
+    Ok(method)
+}
+
+/// The σ* of the heights given the study's stiffness and position errors: multi-fidelity, or
+/// every sample simulated directly (`--method direct`).
+fn assembly_design(
+    run: &Run,
+    ctx: &crate::tolerance::Context,
+    errors: &crate::errors::assembly::AssemblyErrors,
+    method: Method,
+    heights_alone: (f64, &str),
+    obs: &dyn crate::progress::Observe,
+) -> Result<MfDesign, AppError> {
+    let m = run.study.errors.multifidelity_or_default();
+    let samples = run.study.errors.samples;
+    let settings = match method {
+        Method::Direct => MfRun {
+            direct_min: samples,
+            direct_max: samples,
+            table: false,
+            direct_only: true,
+        },
+        _ => MfRun {
+            direct_min: m.direct_min,
+            direct_max: m.direct_max,
+            table: m.table,
+            direct_only: false,
+        },
+    };
+    Ok(mf_design(ctx, errors, settings, heights_alone, obs)?)
 }
 
 /// Writes the run's files and moves them into the output folder, tolerance.json last.

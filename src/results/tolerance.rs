@@ -42,6 +42,10 @@ pub struct ToleranceFile {
     /// (`[errors.survey_fit]`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub expected_failures: Option<ExpectedFailures>,
+    /// σ* of the heights given the stiffness and position errors (multi-fidelity or direct);
+    /// `design` beside it is the heights alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multifidelity: Option<crate::tolerance::multifidelity::MfDesign>,
     /// Wall time [s].
     pub elapsed_s: f64,
     /// Wall time of each phase [s], in the order they ran.

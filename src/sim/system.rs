@@ -302,7 +302,20 @@ impl Simulator {
             }
         })?;
         let rail = RailModel::on_mesh(section, mesh, &s.rail, &s.flange, &s.damping, lib)?;
-        let parts = RailParts::new(&rail, s, self.x_start, self.steps)?;
+        let parts = match RailParts::new(&rail, s, self.x_start, self.steps) {
+            // random stiffnesses split the clustered modes of a regular rail, and a mode's
+            // residual can exceed the bound measured on regular sections (5.4e-8 against
+            // 2.2e-8 seen): such an installed section is simulated by the banded solver, which
+            // has no modes to check (the same physics without the modal truncation)
+            Err(SimError::Model(
+                ModelError::ModeResidual { .. } | ModelError::ModeOutsideSlice { .. },
+            )) => {
+                let mut banded = s.clone();
+                banded.run.solver = Solver::Banded;
+                RailParts::new(&rail, &banded, self.x_start, self.steps)?
+            }
+            r => r?,
+        };
         Ok(Self {
             rail,
             shapes: parts.shapes,

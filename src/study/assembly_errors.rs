@@ -23,7 +23,7 @@ pub struct StiffnessErrors {
     /// Coefficient of variation of each interior support's stiffness [-], in [0, 0.24].
     pub cv: f64,
     /// The levels of the table "height σ* against this error's level" [-], each in
-    /// [0, 0.24]. Default [0, cv/2, cv, 2 cv] (2 cv capped at 0.24).
+    /// [0, 0.24]. Default [0, cv, 2 cv] (2 cv capped at 0.24).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub levels: Option<Vec<f64>>,
 }
@@ -35,7 +35,7 @@ pub struct PositionErrors {
     /// Standard deviation of each position error [mm], ≥ 0.
     pub sigma_mm: f64,
     /// The levels of the table "height σ* against this error's level" [mm], each ≥ 0.
-    /// Default [0, σ/2, σ, 2σ] (2σ dropped where the section refuses it).
+    /// Default [0, σ, 2σ] (2σ left out where the section cannot take it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub levels_mm: Option<Vec<f64>>,
 }
@@ -49,11 +49,8 @@ pub struct MultiFidelitySettings {
     pub direct_min: usize,
     /// Cap on the direct simulations (at most the run's samples). Default 800.
     pub direct_max: usize,
-    /// Stop adding direct simulations once every limit's standard error at σ* is within this
-    /// factor of the standard error the low-fidelity samples alone would have, ≥ 1.
-    /// Default 1.5.
-    pub se_ratio: f64,
-    /// Compute the table "height σ* against each other error's level". Default true.
+    /// Compute the table "height σ* against each other error's level" (each row with as many
+    /// direct simulations as the answer took, so that the rows compare). Default true.
     pub table: bool,
 }
 
@@ -62,7 +59,6 @@ impl Default for MultiFidelitySettings {
         Self {
             direct_min: 100,
             direct_max: 800,
-            se_ratio: 1.5,
             table: true,
         }
     }
@@ -129,19 +125,12 @@ impl MultiFidelitySettings {
                 &format!("must be ≥ errors.multifidelity.direct_min = {}", self.direct_min),
             ));
         }
-        if !(self.se_ratio.is_finite() && self.se_ratio >= 1.0) {
-            return Err(invalid(
-                "errors.multifidelity.se_ratio",
-                self.se_ratio,
-                "must be a finite number ≥ 1",
-            ));
-        }
         Ok(())
     }
 }
 
 fn default_levels(x: f64) -> Vec<f64> {
-    vec![0.0, x / 2.0, x, 2.0 * x]
+    vec![0.0, x, 2.0 * x]
 }
 
 fn check_cv(key: &str, cv: f64) -> Result<(), ModelError> {

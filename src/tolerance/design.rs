@@ -30,6 +30,34 @@ pub enum Method {
     Exact,
     /// Root search over σ, one Monte Carlo per trial σ (verification).
     Search,
+    /// Multi-fidelity Monte Carlo: the default with stiffness or position errors (their σ*;
+    /// the heights alone by the exact method beside it).
+    Multifidelity,
+    /// Every sample's installed section simulated directly: the plain reference of
+    /// `multifidelity` (with stiffness or position errors only).
+    Direct,
+}
+
+impl Method {
+    /// Whether it judges errors that change the system matrices.
+    pub fn is_assembly(self) -> bool {
+        matches!(self, Method::Multifidelity | Method::Direct)
+    }
+
+    /// The method of the heights-alone design beside it: exact for the assembly methods.
+    pub fn for_heights(self) -> Method {
+        if self.is_assembly() { Method::Exact } else { self }
+    }
+
+    /// Its name in files and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::Search => "search",
+            Method::Multifidelity => "multifidelity",
+            Method::Direct => "direct",
+        }
+    }
 }
 
 /// What the engine computes beside σ*.
@@ -230,13 +258,15 @@ pub fn design(
     obs: &dyn Observe,
 ) -> Result<Design, ToleranceError> {
     let mut criteria = Criteria::new(ctx.limits);
-    let loss_is = match settings.method {
-        Method::Exact => loss_by_importance_sampling(ctx, obs)?,
+    // the heights alone: the assembly methods' σ* is `multifidelity::mf_design`'s
+    let method = settings.method.for_heights();
+    let loss_is = match method {
         Method::Search => None,
+        _ => loss_by_importance_sampling(ctx, obs)?,
     };
     criteria.loss_sigma_star = loss_is.as_ref().map(|l| l.sigma_star);
-    let (star, found) = match settings.method {
-        Method::Exact => {
+    let (star, found) = match method {
+        Method::Exact | Method::Multifidelity | Method::Direct => {
             let (star, thr) = exact_sigma_star(
                 ctx.surrogate,
                 &criteria,

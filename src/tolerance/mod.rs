@@ -12,6 +12,7 @@ pub mod fit;
 pub mod frontier;
 pub mod limits;
 pub mod loss_is;
+pub mod multifidelity;
 pub mod rare;
 pub mod root_search;
 pub mod search;

@@ -122,7 +122,7 @@ fn std_threshold(c: Criterion, m: &AffineMoments) -> f64 {
 }
 
 /// The affine thresholds of one sample (before any direct resolution).
-fn affine_thresholds(criteria: &Criteria, t: &Touches, m: &AffineMoments) -> Vec<f64> {
+pub(crate) fn affine_thresholds(criteria: &Criteria, t: &Touches, m: &AffineMoments) -> Vec<f64> {
     let loss = t.loss_window;
     criteria
         .list
@@ -141,7 +141,7 @@ fn affine_thresholds(criteria: &Criteria, t: &Touches, m: &AffineMoments) -> Vec
         .collect()
 }
 
-fn levels(criteria: &Criteria) -> Levels {
+pub(crate) fn levels(criteria: &Criteria) -> Levels {
     let mut l = Levels::default();
     for &(c, _) in &criteria.list {
         match c {

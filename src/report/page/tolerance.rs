@@ -73,7 +73,7 @@ pub(super) fn section(f: &ToleranceFile) -> String {
 /// The method as tolerance.json spells it.
 fn method_name(m: Method) -> &'static str {
     match m {
-        Method::Exact => "exact",
+        Method::Exact | Method::Multifidelity | Method::Direct => "exact",
         Method::Search => "search",
     }
 }

@@ -9,6 +9,7 @@ use crate::tolerance::Design;
 use crate::tolerance::allocation::Allocation;
 use crate::tolerance::expected::ExpectedFailures;
 use crate::tolerance::frontier::Frontier;
+use crate::tolerance::multifidelity::MfDesign;
 use crate::tolerance::search_method::SEARCH_TOL;
 
 /// A probability for the table: four decimals, or three significant digits below 1e-3 (an
@@ -19,6 +20,96 @@ fn prob(p: f64) -> String {
     } else {
         format!("{p:.4}")
     }
+}
+
+/// The multi-fidelity answer: σ*, the evidence of every limit, the rounds and the table.
+pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
+    let s = &m.scan;
+    let direct = m.direct == m.samples && m.tangent_parameters == 0;
+    let mut t = format!(
+        "height σ* given {}  {:.3} mm   (active limit: {}; {})\n",
+        m.errors,
+        s.sigma_star * 1e3,
+        s.active_limit,
+        if direct {
+            format!("every one of {} samples simulated directly", m.samples)
+        } else {
+            format!(
+                "multi-fidelity Monte Carlo: {} low-fidelity samples, {} simulated directly{}",
+                m.samples,
+                m.direct,
+                if m.direct_capped {
+                    " (the cap; σ* had not settled)"
+                } else {
+                    ""
+                }
+            )
+        }
+    );
+    let _ = writeln!(
+        t,
+        "tolerance to specify   ±{:.1} mm  (k = {k} × σ*)",
+        m.tolerance * 1e3
+    );
+    let _ = writeln!(
+        t,
+        "  limit              admissible  low fails  direct fails  disagree  estimate  ± se       upper bound  ρ      reduction"
+    );
+    for c in &s.criteria {
+        let _ = writeln!(
+            t,
+            "  {:<18} {:<11} {:>9}  {:>12}  {:>8}  {:<8}  {:<9.2e}  {:<11}  {:<5.3}  {:.1}×",
+            c.key,
+            prob(c.limit),
+            format!("{}/{}", c.low_failing, m.samples),
+            format!("{}/{}", c.direct_failing, m.direct),
+            c.disagreeing,
+            prob(c.mf.estimate),
+            c.mf.se,
+            prob(c.upper_bound),
+            c.mf.rho,
+            c.mf.variance_reduction(m.direct)
+        );
+    }
+    if m.rounds.len() > 1 {
+        let rounds: Vec<String> = m
+            .rounds
+            .iter()
+            .map(|r| format!("{} → {:.3} mm", r.direct, r.sigma_star * 1e3))
+            .collect();
+        let _ = writeln!(t, "  direct simulations and σ*: {}", rounds.join(", "));
+    }
+    if !direct {
+        let _ = writeln!(
+            t,
+            "  low-fidelity model: affine map + {} tangents, built in {:.1} s; direct simulations {:.1} s",
+            m.tangent_parameters, m.tangent_build_s, m.direct_s
+        );
+    }
+    if !m.table.is_empty() {
+        let _ = writeln!(t, "height σ* against each other error's level (the others at the study's):");
+        for r in &m.table {
+            let level = if r.unit.is_empty() {
+                format!("cv {} %", crate::units::short(r.level * 100.0))
+            } else {
+                format!("σ {} {}", crate::units::short(r.level), r.unit)
+            };
+            let _ = writeln!(
+                t,
+                "  {:<18} {:<10} σ* {:>7.3} mm  ({}; {})",
+                r.varied,
+                level,
+                r.sigma_star * 1e3,
+                if r.active_limit.is_empty() { "-" } else { &r.active_limit },
+                match r.method.as_str() {
+                    "exact" => "exact, heights alone".to_string(),
+                    "result" => "the answer above".to_string(),
+                    _ => format!("{} direct", r.direct),
+                }
+            );
+        }
+    }
+    t
 }
 
 /// Human-readable answer.
@@ -32,6 +123,14 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
         r.indicators,
         r.confidence * 100.0
     );
+    if let Some(m) = &f.multifidelity {
+        t.push_str(&multifidelity_lines(m, r.k_tolerance));
+        let _ = writeln!(
+            t,
+            "\nthe heights alone (no {}), exact method:",
+            m.errors
+        );
+    }
     let _ = writeln!(
         t,
         "largest admissible σ*  {:.3} mm   (active limit: {})",

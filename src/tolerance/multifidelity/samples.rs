@@ -1,0 +1,155 @@
+//! The thresholds of every sample under both models: the low-fidelity ones of all N samples
+//! (affine map + tangents, in batches) and the direct ones of the first n (the installed
+//! section simulated, two bilateral lanes each, in parallel).
+
+use rayon::prelude::*;
+
+use super::super::Context;
+use super::super::limits::Criteria;
+use super::super::thresholds::{affine_thresholds, levels};
+use super::Histogram;
+use crate::errors::assembly::AssemblyErrors;
+use crate::model::ElementLibrary;
+use crate::progress::Observe;
+use crate::sim::SimError;
+use crate::surrogate::installed::Installed;
+use crate::surrogate::tangent::TangentModel;
+use crate::surrogate::{AffineMoments, Touches};
+
+/// The thresholds σ [m] of a set of samples (one row per sample, one value per criterion),
+/// with the window moments along σ and where they stop being affine.
+#[derive(Debug, Clone, Default)]
+pub struct SampleSet {
+    /// Thresholds per sample, in the order of `Criteria::list`.
+    pub sigma: Vec<Vec<f64>>,
+    /// Raw window moments along σ.
+    pub moments: Vec<AffineMoments>,
+}
+
+impl SampleSet {
+    /// Appends `other`'s samples.
+    pub fn extend(&mut self, other: SampleSet) {
+        self.sigma.extend(other.sigma);
+        self.moments.extend(other.moments);
+    }
+
+    /// Samples held.
+    pub fn len(&self) -> usize {
+        self.sigma.len()
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.sigma.is_empty()
+    }
+}
+
+/// A sample's thresholds from its touches and moments: the closed forms, each capped at the
+/// first touch of zero before the window (beyond it the window is no longer affine; the
+/// sample then counts as failing: conservative, where the exact method of the heights alone
+/// simulates it).
+fn thresholds(criteria: &Criteria, t: &Touches, m: &AffineMoments) -> Vec<f64> {
+    affine_thresholds(criteria, t, m)
+        .into_iter()
+        .map(|s| s.min(t.loss_before))
+        .collect()
+}
+
+/// The low-fidelity samples.
+pub type LowFidelity = SampleSet;
+
+impl SampleSet {
+    /// The low-fidelity thresholds of samples 0..n (phase "low-fidelity thresholds").
+    pub fn new(
+        tangent: &TangentModel,
+        ctx: &Context,
+        criteria: &Criteria,
+        errors: &AssemblyErrors,
+        n: usize,
+        obs: &dyn Observe,
+    ) -> Self {
+        obs.start("low-fidelity thresholds", n);
+        let thetas: Vec<Vec<f64>> = (0..n).map(|i| errors.theta(i as u64)).collect();
+        let ws: Vec<Vec<f64>> = (0..n).map(|i| ctx.model.unit_offsets(i)).collect();
+        let dirs = tangent.directions(&thetas, &ws, levels(criteria));
+        obs.inc(n);
+        obs.finish();
+        Self {
+            sigma: dirs
+                .iter()
+                .map(|(t, m)| thresholds(criteria, t, m))
+                .collect(),
+            moments: dirs.iter().map(|(_, m)| *m).collect(),
+        }
+    }
+}
+
+/// The direct thresholds of samples `ids` (phase "direct simulations").
+pub fn direct_thresholds(
+    ctx: &Context,
+    criteria: &Criteria,
+    errors: &AssemblyErrors,
+    ids: std::ops::Range<usize>,
+    obs: &dyn Observe,
+) -> Result<SampleSet, SimError> {
+    let lib = ElementLibrary::new();
+    let lv = levels(criteria);
+    obs.start("direct simulations", ids.len());
+    let rows: Vec<(Vec<f64>, AffineMoments)> = ids
+        .into_par_iter()
+        .map(|i| {
+            let theta = errors.theta(i as u64);
+            let w = ctx.model.unit_offsets(i);
+            let s = Installed::new(ctx.surrogate, errors, &theta, w, lv, &lib)?;
+            obs.inc(1);
+            Ok((thresholds(criteria, &s.touches, &s.moments), s.moments))
+        })
+        .collect::<Result<_, SimError>>()?;
+    obs.finish();
+    let (sigma, moments) = rows.into_iter().unzip();
+    Ok(SampleSet { sigma, moments })
+}
+
+/// Bins of the std histogram.
+const BINS: usize = 24;
+
+/// The window std at σ of the samples that keep contact in the window there, low-fidelity and
+/// direct, over common bins.
+pub fn histogram(low: &SampleSet, direct: &SampleSet, sigma: f64) -> Histogram {
+    let stds = |s: &SampleSet| -> (Vec<f64>, u64) {
+        let mut lost = 0;
+        let mut v = Vec::new();
+        for (th, m) in s.sigma.iter().zip(&s.moments) {
+            if th[0] <= sigma {
+                lost += 1;
+            } else {
+                v.push(m.std(sigma));
+            }
+        }
+        (v, lost)
+    };
+    let ((lo, llost), (di, dlost)) = (stds(low), stds(direct));
+    let all = lo.iter().chain(&di);
+    let min = all.clone().copied().fold(f64::INFINITY, f64::min);
+    let max = all.copied().fold(f64::NEG_INFINITY, f64::max);
+    let (min, max) = if min.is_finite() && max > min {
+        (min, max)
+    } else {
+        (0.0, 1.0)
+    };
+    let width = (max - min) / BINS as f64;
+    let edges_n = (0..=BINS).map(|k| min + width * k as f64).collect();
+    let count = |v: &[f64]| {
+        let mut c = vec![0u64; BINS];
+        for &x in v {
+            c[(((x - min) / width) as usize).min(BINS - 1)] += 1;
+        }
+        c
+    };
+    Histogram {
+        edges_n,
+        low: count(&lo),
+        direct: count(&di),
+        lost: (llost, dlost),
+    }
+}

@@ -94,8 +94,8 @@ pub(crate) fn take_folder(
 }
 
 /// The study's stiffness and position errors on `section` (None when it has none at a level
-/// > 0), refused with the key named where the section cannot take them or the limits judge
-/// filtered indicators (the multi-fidelity method judges the raw force).
+/// above 0), refused with the key named where the section cannot take them or the limits
+/// judge filtered indicators (the multi-fidelity method judges the raw force).
 pub(crate) fn assembly_errors(
     study: &Study,
     section: &crate::model::Section,

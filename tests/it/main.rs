@@ -11,6 +11,7 @@ mod docs;
 mod errors;
 mod files;
 mod layers;
+mod other_errors;
 mod physics;
 mod rare;
 mod regression;

@@ -17,7 +17,7 @@ mod samples;
 mod scan;
 mod table;
 
-pub use samples::{LowFidelity, direct_thresholds};
+pub use samples::{LowFidelity, direct_thresholds, direct_values};
 pub use scan::{MfCriterion, MfScan, scan};
 pub use table::{LevelRow, level_table};
 
@@ -245,4 +245,76 @@ pub fn describe(lv: Levels) -> String {
     } else {
         parts.join(", ")
     }
+}
+
+/// The multi-fidelity estimates at one σ (what `montecarlo` reports per σ, and the check
+/// against plain direct Monte Carlo).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MfAtSigma {
+    /// σ [m].
+    #[serde(rename = "sigma_mm", with = "crate::units::mm")]
+    pub sigma: f64,
+    /// Low-fidelity samples N.
+    pub samples: usize,
+    /// Direct simulations n.
+    pub direct: usize,
+    /// Mean window std of the raw force [N] (α optimal).
+    pub mean_std_n: crate::stats::control_variate::CvEstimate,
+    /// Mean window mean force [N] (α optimal).
+    pub mean_force_n: crate::stats::control_variate::CvEstimate,
+    /// Exceedance probability of every limit (α = 1), in the order of the criteria, with the
+    /// one-sided upper bound ŷ + z·max(se, 1/n).
+    pub exceedance: Vec<(String, crate::stats::control_variate::CvEstimate, f64)>,
+    /// Direct samples that lost contact before or in the window at σ and were simulated with the
+    /// penalty model there.
+    pub penalty_runs: usize,
+}
+
+/// The estimates at σ [m] from N low-fidelity samples and the first `n` simulated directly.
+pub fn estimate_at(
+    ctx: &Context,
+    errors: &AssemblyErrors,
+    tangent: &TangentModel,
+    sigma: f64,
+    n: usize,
+    obs: &dyn Observe,
+) -> Result<MfAtSigma, SimError> {
+    use crate::stats::control_variate::{Alpha, PairSums, estimate};
+    let criteria = Criteria::new(ctx.limits);
+    let big_n = ctx.model.settings().samples;
+    let low = LowFidelity::new(tangent, ctx, &criteria, errors, big_n, obs);
+    let direct = samples::direct_values(ctx, &criteria, errors, sigma, 0..n, obs)?;
+    let mean_var = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0);
+        (m, var)
+    };
+    let cv = |x: &[f64], y: &[f64], alpha: Alpha| {
+        let (m, v) = mean_var(x);
+        estimate(&PairSums::of(y, &x[..n]), m, v, big_n, alpha)
+    };
+    let lstd: Vec<f64> = low.moments.iter().map(|m| m.std(sigma)).collect();
+    let lmean: Vec<f64> = low.moments.iter().map(|m| m.mean(sigma)).collect();
+    let z = crate::stats::normal::inv_phi(criteria.confidence);
+    let exceedance = criteria
+        .list
+        .iter()
+        .enumerate()
+        .map(|(c, (crit, _))| {
+            let x: Vec<f64> = low.sigma.iter().map(|t| f64::from(t[c] <= sigma)).collect();
+            let y: Vec<f64> = direct.fails.iter().map(|f| f64::from(f[c])).collect();
+            let e = cv(&x, &y, Alpha::Unit);
+            let upper = (e.estimate + z * e.se.max(1.0 / n as f64)).clamp(0.0, 1.0);
+            (crit.key().to_string(), e, upper)
+        })
+        .collect();
+    Ok(MfAtSigma {
+        sigma,
+        samples: big_n,
+        direct: n,
+        mean_std_n: cv(&lstd, &direct.std, Alpha::Optimal),
+        mean_force_n: cv(&lmean, &direct.mean, Alpha::Optimal),
+        exceedance,
+        penalty_runs: direct.penalty_runs,
+    })
 }

@@ -153,3 +153,58 @@ pub fn histogram(low: &SampleSet, direct: &SampleSet, sigma: f64) -> Histogram {
         lost: (llost, dlost),
     }
 }
+
+/// The direct window indicators of samples `ids` at one σ [m].
+pub struct DirectValues {
+    /// Window std of the raw force [N].
+    pub std: Vec<f64>,
+    /// Window mean force [N].
+    pub mean: Vec<f64>,
+    /// Whether each criterion fails.
+    pub fails: Vec<Vec<bool>>,
+    /// Samples simulated with the penalty model at σ (their force touched zero below σ).
+    pub penalty_runs: usize,
+}
+
+/// The direct indicators of samples `ids` at σ: the closed forms of the installed section's
+/// series while they hold, else a penalty simulation at σ.
+pub fn direct_values(
+    ctx: &Context,
+    criteria: &Criteria,
+    errors: &AssemblyErrors,
+    sigma: f64,
+    ids: std::ops::Range<usize>,
+    obs: &dyn Observe,
+) -> Result<DirectValues, SimError> {
+    let lib = ElementLibrary::new();
+    let lv = levels(criteria);
+    obs.start("direct simulations", ids.len());
+    let rows: Vec<(f64, f64, Vec<bool>, bool)> = ids
+        .into_par_iter()
+        .map(|i| {
+            let theta = errors.theta(i as u64);
+            let w = ctx.model.unit_offsets(i);
+            let s = Installed::new(ctx.surrogate, errors, &theta, w, lv, &lib)?;
+            obs.inc(1);
+            if sigma < s.touches.loss_before.min(s.touches.loss_window) {
+                let fails = thresholds(criteria, &s.touches, &s.moments)
+                    .iter()
+                    .map(|&t| t <= sigma)
+                    .collect();
+                Ok((s.moments.std(sigma), s.moments.mean(sigma), fails, false))
+            } else {
+                let ind = s.simulate_at(sigma, ctx.surrogate);
+                let fails = criteria.list.iter().map(|&(c, _)| criteria.fails(c, &ind)).collect();
+                Ok((ind.std, ind.mean, fails, true))
+            }
+        })
+        .collect::<Result<_, SimError>>()?;
+    obs.finish();
+    let penalty_runs = rows.iter().filter(|r| r.3).count();
+    Ok(DirectValues {
+        std: rows.iter().map(|r| r.0).collect(),
+        mean: rows.iter().map(|r| r.1).collect(),
+        fails: rows.into_iter().map(|r| r.2).collect(),
+        penalty_runs,
+    })
+}

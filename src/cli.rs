@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::{surrogate, tolerance};
+use crate::tolerance;
 
 /// Tolerance design of rigid overhead conductor rails.
 #[derive(Debug, Parser)]
@@ -80,6 +80,19 @@ pub struct ToleranceArgs {
     pub run: RunArgs,
 }
 
+/// How `ocrtol montecarlo` evaluates its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum McMethod {
+    /// The exact affine map; direct simulation only for samples that lose contact (default).
+    Surrogate,
+    /// Every sample simulated directly (for validation; with stiffness or position errors the
+    /// plain reference of multifidelity).
+    Direct,
+    /// Multi-fidelity Monte Carlo: the default with stiffness or position errors.
+    Multifidelity,
+}
+
 /// `ocrtol montecarlo`.
 #[derive(Debug, Clone, Args)]
 pub struct MontecarloArgs {
@@ -91,9 +104,10 @@ pub struct MontecarloArgs {
     /// Comma-separated σ values [mm] (default: the study's `errors.sigma_mm`).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = number)]
     pub sigma_mm: Option<Vec<f64>>,
-    /// Surrogate (default) or direct simulation of every sample.
-    #[arg(long, value_enum, default_value_t = surrogate::Method::Surrogate)]
-    pub method: surrogate::Method,
+    /// Surrogate (default) or direct simulation of every sample; with stiffness or position
+    /// errors multifidelity (their default) or direct.
+    #[arg(long, value_enum)]
+    pub method: Option<McMethod>,
     /// Also write inputs.csv: the offset of every support [mm] of every sample.
     #[arg(long)]
     pub inputs: bool,

@@ -8,6 +8,7 @@ pub mod errors_fit;
 pub mod input_file;
 pub mod interrupt;
 pub mod montecarlo;
+mod montecarlo_mf;
 pub mod offsets_file;
 pub mod report;
 mod run;

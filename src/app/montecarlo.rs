@@ -44,7 +44,7 @@ pub struct McOptions {
     pub rare_events: Option<usize>,
 }
 
-fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
+pub(crate) fn check_options(study: &Study, o: &McOptions) -> Result<Study, AppError> {
     let mut s = super::with_samples(study, o.samples)?;
     if let Some(list) = &o.sigma_mm {
         for &v in list {
@@ -502,15 +502,32 @@ impl Cases<'_> {
 
 /// `ocrtol montecarlo`: runs, prints the summary (table or JSON), writes the report.
 pub fn command(a: &crate::cli::MontecarloArgs, quiet: bool) -> Result<(), AppError> {
+    use crate::cli::McMethod;
     super::set_threads(a.run.threads)?;
     let s = super::load_study_warned(&a.study)?;
+    if s.errors.has_assembly_errors() {
+        return super::montecarlo_mf::command(a, &s, quiet);
+    }
+    let method = match a.method {
+        None | Some(McMethod::Surrogate) => Method::Surrogate,
+        Some(McMethod::Direct) => Method::Direct,
+        Some(McMethod::Multifidelity) => {
+            return Err(AppError::BadInput(
+                "--method multifidelity: judges stiffness or position errors \
+                 ([errors.support_stiffness], [errors.support_position], \
+                 [errors.flange_position] at a level > 0), and the study has none: use \
+                 --method surrogate (the default) or direct"
+                    .into(),
+            ));
+        }
+    };
     let opts = McOptions {
         force: a.run.force,
         resume: a.resume,
         rare_events: a.rare_events.then_some(a.is_samples),
         samples: a.samples,
         sigma_mm: a.sigma_mm.clone(),
-        method: a.method,
+        method,
         out: a.run.out.clone(),
         progress: !a.run.json && !quiet,
         report: !a.run.no_report,

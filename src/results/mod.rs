@@ -8,6 +8,7 @@ pub(crate) mod csv_format;
 pub mod errors_fit;
 pub mod finite;
 pub mod montecarlo;
+pub mod montecarlo_mf;
 pub mod resolved;
 pub mod simulate;
 pub mod spans;

@@ -135,3 +135,56 @@ fn rare_table(cases: &[CaseSummary]) -> String {
     }
     t
 }
+
+/// The multi-fidelity Monte Carlo as the terminal shows it: per σ the mean window std, the mean
+/// force and each limit's exceedance probability, with their evidence.
+pub fn mf_table(f: &crate::results::montecarlo_mf::McMfFile) -> String {
+    use std::fmt::Write as _;
+    let b = &f.body;
+    let mut t = format!(
+        "study {}: heights plus {}; {} per σ, {} simulated directly ({}{})\n",
+        f.header.study,
+        b.errors,
+        b.samples,
+        b.direct,
+        if b.method == "direct" {
+            "every sample".to_string()
+        } else {
+            format!(
+                "multi-fidelity, low-fidelity model of {} tangents; rounds {:?}",
+                b.tangent_parameters, b.rounds
+            )
+        },
+        if b.direct_capped { "; the cap, a limit is still undecided" } else { "" }
+    );
+    for e in &b.estimates {
+        let s = &e.mean_std_n;
+        let _ = writeln!(
+            t,
+            "σ = {:.3} mm: mean window std {:.4} ± {:.4} N (ρ {:.4}, worth {:.0} direct samples, {:.1}×), \
+             mean force {:.3} ± {:.3} N; {} direct sample{} lost contact",
+            e.sigma * 1e3,
+            s.estimate,
+            s.se,
+            s.rho,
+            s.direct_equivalent,
+            s.variance_reduction(e.direct),
+            e.mean_force_n.estimate,
+            e.mean_force_n.se,
+            e.penalty_runs,
+            if e.penalty_runs == 1 { "" } else { "s" }
+        );
+        for (key, p, upper) in &e.exceedance {
+            let _ = writeln!(
+                t,
+                "    {key:<22} P = {:.4} ± {:.4}, upper bound {:.4} (ρ {:.3}, {:.1}×)",
+                p.estimate,
+                p.se,
+                upper,
+                p.rho,
+                p.variance_reduction(e.direct)
+            );
+        }
+    }
+    t
+}

@@ -13,11 +13,13 @@
 //! not by a root search. n doubles from `direct_min` until σ* moves by less than
 //! `sigma_rel_tol` or n reaches `direct_max`. Pure: no files, no terminal.
 
+mod monte_carlo;
 mod samples;
 mod scan;
 mod table;
 
-pub use samples::{LowFidelity, direct_thresholds, direct_values};
+pub use monte_carlo::{MfMonteCarlo, mf_montecarlo};
+pub use samples::{DirectValues, LowFidelity, direct_thresholds, direct_values};
 pub use scan::{MfCriterion, MfScan, scan};
 pub use table::{LevelRow, level_table};
 
@@ -279,42 +281,63 @@ pub fn estimate_at(
     n: usize,
     obs: &dyn Observe,
 ) -> Result<MfAtSigma, SimError> {
-    use crate::stats::control_variate::{Alpha, PairSums, estimate};
     let criteria = Criteria::new(ctx.limits);
     let big_n = ctx.model.settings().samples;
     let low = LowFidelity::new(tangent, ctx, &criteria, errors, big_n, obs);
-    let direct = samples::direct_values(ctx, &criteria, errors, sigma, 0..n, obs)?;
+    let direct = direct_values(ctx, &criteria, errors, &[sigma], 0..n, obs)?;
+    Ok(combine(&criteria, Some(&low), &direct[0], sigma))
+}
+
+/// The estimates at σ of the low-fidelity samples `low` (all N) and the direct values of the
+/// first n; without `low` (every sample simulated directly) the plain direct estimates.
+pub fn combine(
+    criteria: &Criteria,
+    low: Option<&LowFidelity>,
+    direct: &samples::DirectValues,
+    sigma: f64,
+) -> MfAtSigma {
+    use crate::stats::control_variate::{Alpha, PairSums, estimate};
+    let n = direct.std.len();
     let mean_var = |v: &[f64]| {
         let m = v.iter().sum::<f64>() / v.len() as f64;
-        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0);
+        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0).max(1.0);
         (m, var)
     };
     let cv = |x: &[f64], y: &[f64], alpha: Alpha| {
         let (m, v) = mean_var(x);
-        estimate(&PairSums::of(y, &x[..n]), m, v, big_n, alpha)
+        estimate(&PairSums::of(y, &x[..n]), m, v, x.len(), alpha)
     };
-    let lstd: Vec<f64> = low.moments.iter().map(|m| m.std(sigma)).collect();
-    let lmean: Vec<f64> = low.moments.iter().map(|m| m.mean(sigma)).collect();
+    let (lstd, lmean): (Vec<f64>, Vec<f64>) = match low {
+        Some(l) => l
+            .moments
+            .iter()
+            .map(|m| (m.std(sigma), m.mean(sigma)))
+            .unzip(),
+        None => (direct.std.clone(), direct.mean.clone()),
+    };
     let z = crate::stats::normal::inv_phi(criteria.confidence);
     let exceedance = criteria
         .list
         .iter()
         .enumerate()
         .map(|(c, (crit, _))| {
-            let x: Vec<f64> = low.sigma.iter().map(|t| f64::from(t[c] <= sigma)).collect();
             let y: Vec<f64> = direct.fails.iter().map(|f| f64::from(f[c])).collect();
+            let x: Vec<f64> = match low {
+                Some(l) => l.sigma.iter().map(|t| f64::from(t[c] <= sigma)).collect(),
+                None => y.clone(),
+            };
             let e = cv(&x, &y, Alpha::Unit);
             let upper = (e.estimate + z * e.se.max(1.0 / n as f64)).clamp(0.0, 1.0);
             (crit.key().to_string(), e, upper)
         })
         .collect();
-    Ok(MfAtSigma {
+    MfAtSigma {
         sigma,
-        samples: big_n,
+        samples: lstd.len(),
         direct: n,
         mean_std_n: cv(&lstd, &direct.std, Alpha::Optimal),
         mean_force_n: cv(&lmean, &direct.mean, Alpha::Optimal),
         exceedance,
         penalty_runs: direct.penalty_runs,
-    })
+    }
 }

@@ -154,7 +154,8 @@ pub fn histogram(low: &SampleSet, direct: &SampleSet, sigma: f64) -> Histogram {
     }
 }
 
-/// The direct window indicators of samples `ids` at one σ [m].
+/// The direct window indicators of a set of samples at one σ [m].
+#[derive(Debug, Clone, Default)]
 pub struct DirectValues {
     /// Window std of the raw force [N].
     pub std: Vec<f64>,
@@ -166,45 +167,66 @@ pub struct DirectValues {
     pub penalty_runs: usize,
 }
 
-/// The direct indicators of samples `ids` at σ: the closed forms of the installed section's
-/// series while they hold, else a penalty simulation at σ.
+impl DirectValues {
+    /// Appends `other`'s samples.
+    pub fn extend(&mut self, other: DirectValues) {
+        self.std.extend(other.std);
+        self.mean.extend(other.mean);
+        self.fails.extend(other.fails);
+        self.penalty_runs += other.penalty_runs;
+    }
+}
+
+/// The direct indicators of samples `ids` at every σ of `sigmas` [m] (one entry per σ): each
+/// installed section simulated once (two bilateral lanes), the closed forms of its series
+/// where they hold, a penalty simulation at a σ where its force touched zero below it.
 pub fn direct_values(
     ctx: &Context,
     criteria: &Criteria,
     errors: &AssemblyErrors,
-    sigma: f64,
+    sigmas: &[f64],
     ids: std::ops::Range<usize>,
     obs: &dyn Observe,
-) -> Result<DirectValues, SimError> {
+) -> Result<Vec<DirectValues>, SimError> {
     let lib = ElementLibrary::new();
     let lv = levels(criteria);
     obs.start("direct simulations", ids.len());
-    let rows: Vec<(f64, f64, Vec<bool>, bool)> = ids
+    type Row = Vec<(f64, f64, Vec<bool>, bool)>;
+    let rows: Vec<Row> = ids
         .into_par_iter()
         .map(|i| {
             let theta = errors.theta(i as u64);
             let w = ctx.model.unit_offsets(i);
             let s = Installed::new(ctx.surrogate, errors, &theta, w, lv, &lib)?;
+            let thr = thresholds(criteria, &s.touches, &s.moments);
+            let row = sigmas
+                .iter()
+                .map(|&sigma| {
+                    if sigma < s.touches.loss_before.min(s.touches.loss_window) {
+                        let fails = thr.iter().map(|&t| t <= sigma).collect();
+                        (s.moments.std(sigma), s.moments.mean(sigma), fails, false)
+                    } else {
+                        let ind = s.simulate_at(sigma, ctx.surrogate);
+                        let fails = criteria
+                            .list
+                            .iter()
+                            .map(|&(c, _)| criteria.fails(c, &ind))
+                            .collect();
+                        (ind.std, ind.mean, fails, true)
+                    }
+                })
+                .collect();
             obs.inc(1);
-            if sigma < s.touches.loss_before.min(s.touches.loss_window) {
-                let fails = thresholds(criteria, &s.touches, &s.moments)
-                    .iter()
-                    .map(|&t| t <= sigma)
-                    .collect();
-                Ok((s.moments.std(sigma), s.moments.mean(sigma), fails, false))
-            } else {
-                let ind = s.simulate_at(sigma, ctx.surrogate);
-                let fails = criteria.list.iter().map(|&(c, _)| criteria.fails(c, &ind)).collect();
-                Ok((ind.std, ind.mean, fails, true))
-            }
+            Ok(row)
         })
         .collect::<Result<_, SimError>>()?;
     obs.finish();
-    let penalty_runs = rows.iter().filter(|r| r.3).count();
-    Ok(DirectValues {
-        std: rows.iter().map(|r| r.0).collect(),
-        mean: rows.iter().map(|r| r.1).collect(),
-        fails: rows.into_iter().map(|r| r.2).collect(),
-        penalty_runs,
-    })
+    Ok((0..sigmas.len())
+        .map(|k| DirectValues {
+            std: rows.iter().map(|r| r[k].0).collect(),
+            mean: rows.iter().map(|r| r[k].1).collect(),
+            fails: rows.iter().map(|r| r[k].2.clone()).collect(),
+            penalty_runs: rows.iter().filter(|r| r[k].3).count(),
+        })
+        .collect())
 }

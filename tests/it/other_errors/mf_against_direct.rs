@@ -6,10 +6,14 @@
 //! multi-fidelity samples): each installed section built anew and simulated with the penalty
 //! contact from the start. Multi-fidelity: N low-fidelity samples, the first n simulated
 //! directly (`tolerance::multifidelity::estimate_at`). The CI version takes the short section
-//! (twelve 8 m spans) at σ = 8 mm, N = 2 000, n = 200; the paper-scale one (`scripts/validate`)
-//! the paper section, N = 10 000, n = 200.
-//! Goal: |MF − direct| ≤ 2.576·√(se_MF² + se_direct²) for both quantities; for the mean window
-//! std the plain direct samples the MF estimate is worth (Var(y)/se²) are at least 5 × n.
+//! (twelve 8 m spans) at σ = 8 and 10 mm, N = 2 000, n = 200; the paper-scale one
+//! (`scripts/validate`) the paper section at σ = 8 mm (the issue's) and 12 mm, N = 10 000,
+//! n = 200. On the paper section P(std > 0.3 mean) is about 0 at 8 mm (0 of 2 000 direct
+//! samples), so 12 mm, beside σ*, is where the probability is compared non-trivially.
+//! Goal: |MF − direct| ≤ 2.576·√(se_MF² + se_direct²) for both quantities at every σ; for the
+//! mean window std the plain direct samples the MF estimate is worth (Var(y)/se²) are at least
+//! 5 × n; at the larger σ the direct probability is > 0. The factors are printed (the
+//! probability's is reported, not asserted: for a rare indicator it is near 1 at n = 200).
 
 use rayon::prelude::*;
 
@@ -28,7 +32,7 @@ const Z99: f64 = 2.5758;
 fn multifidelity_agrees_with_direct_monte_carlo() {
     let mut study = short_study(STIFFNESS);
     study.errors.samples = 2000;
-    check(&study, 0.008, 2000, 200);
+    check(&study, &[0.008, 0.010], 2000, 200);
 }
 
 #[test]
@@ -37,7 +41,7 @@ fn multifidelity_agrees_with_direct_monte_carlo_paper_scale() {
     let text = std::fs::read_to_string(crate::common::PAPER_STUDY).unwrap();
     let mut study = Study::from_toml(&format!("{text}\n{STIFFNESS}")).unwrap();
     study.errors.samples = 10_000;
-    check(&study, 0.008, 2000, 200);
+    check(&study, &[0.008, 0.012], 2000, 200);
 }
 
 fn mean_se(v: &[f64]) -> (f64, f64) {
@@ -47,23 +51,21 @@ fn mean_se(v: &[f64]) -> (f64, f64) {
     (m, (var / n).sqrt())
 }
 
-fn check(study: &Study, sigma: f64, n_ref: usize, n: usize) {
+fn check(study: &Study, sigmas: &[f64], n_ref: usize, n: usize) {
     // plain direct Monte Carlo with another seed
     let mut other = study.clone();
     other.errors.seed += 1;
     let (sim, model, errors) = parts(&other);
     let r = study.limits.std_max_ratio.unwrap();
-    let direct: Vec<(f64, f64)> = (0..n_ref)
+    let direct: Vec<Vec<(f64, f64)>> = (0..n_ref)
         .into_par_iter()
         .map(|i| {
-            let ind = direct_sample(&sim, &model, &errors, i, sigma);
-            (ind.std, f64::from(ind.contact_loss || ind.std > r * ind.mean))
+            direct_sample(&sim, &model, &errors, i, sigmas)
+                .iter()
+                .map(|ind| (ind.std, f64::from(ind.contact_loss || ind.std > r * ind.mean)))
+                .collect()
         })
         .collect();
-    let stds: Vec<f64> = direct.iter().map(|d| d.0).collect();
-    let fails: Vec<f64> = direct.iter().map(|d| d.1).collect();
-    let (std_ref, std_se) = mean_se(&stds);
-    let (p_ref, p_se) = mean_se(&fails);
     // multi-fidelity
     let (sim, model, errors) = parts(study);
     let sur = AffineSurrogate::build(&sim);
@@ -75,37 +77,48 @@ fn check(study: &Study, sigma: f64, n_ref: usize, n: usize) {
         limits: &study.limits,
     };
     let tangent = TangentModel::build(&sur, &errors, &Silent).unwrap();
-    let mf = estimate_at(&ctx, &errors, &tangent, sigma, n, &Silent).unwrap();
-    let (_, p, _) = mf
-        .exceedance
-        .iter()
-        .find(|(k, _, _)| k == "limits.std_max_ratio")
-        .unwrap();
-    let s = &mf.mean_std_n;
-    eprintln!(
-        "mean std: direct {std_ref:.4} ± {std_se:.4} N ({n_ref}), MF {:.4} ± {:.4} N (N {}, n {n}, ρ {:.4}, \
-         worth {:.0} direct: {:.1}×); P(std > {r} mean): direct {p_ref:.4} ± {p_se:.4}, MF {:.4} ± {:.4} \
-         (ρ {:.3}, worth {:.0} direct: {:.1}×)",
-        s.estimate,
-        s.se,
-        mf.samples,
-        s.rho,
-        s.direct_equivalent,
-        s.variance_reduction(n),
-        p.estimate,
-        p.se,
-        p.rho,
-        p.direct_equivalent,
-        p.variance_reduction(n)
-    );
+    for (k, &sigma) in sigmas.iter().enumerate() {
+        let stds: Vec<f64> = direct.iter().map(|d| d[k].0).collect();
+        let fails: Vec<f64> = direct.iter().map(|d| d[k].1).collect();
+        let (std_ref, std_se) = mean_se(&stds);
+        let (p_ref, p_se) = mean_se(&fails);
+        let mf = estimate_at(&ctx, &errors, &tangent, sigma, n, &Silent).unwrap();
+        let (_, p, _) = mf
+            .exceedance
+            .iter()
+            .find(|(k, _, _)| k == "limits.std_max_ratio")
+            .unwrap();
+        let s = &mf.mean_std_n;
+        eprintln!(
+            "σ {} mm: mean std: direct {std_ref:.4} ± {std_se:.4} N ({n_ref}), MF {:.4} ± {:.4} N \
+             (N {}, n {n}, ρ {:.4}, worth {:.0} direct: {:.1}×); P(std > {r} mean): direct \
+             {p_ref:.4} ± {p_se:.4}, MF {:.4} ± {:.4} (ρ {:.3}, worth {:.0} direct: {:.1}×)",
+            sigma * 1e3,
+            s.estimate,
+            s.se,
+            mf.samples,
+            s.rho,
+            s.direct_equivalent,
+            s.variance_reduction(n),
+            p.estimate,
+            p.se,
+            p.rho,
+            p.direct_equivalent,
+            p.variance_reduction(n)
+        );
+        assert!(
+            (s.estimate - std_ref).abs() <= Z99 * (s.se.powi(2) + std_se.powi(2)).sqrt(),
+            "mean std at {sigma}"
+        );
+        assert!(
+            (p.estimate - p_ref).abs() <= Z99 * (p.se.powi(2) + p_se.powi(2)).sqrt(),
+            "P(std) at {sigma}"
+        );
+        assert!(s.variance_reduction(n) >= 5.0, "mean std reduction at {sigma}");
+    }
+    let last = sigmas.len() - 1;
     assert!(
-        (s.estimate - std_ref).abs() <= Z99 * (s.se.powi(2) + std_se.powi(2)).sqrt(),
-        "mean std"
+        direct.iter().any(|d| d[last].1 > 0.0),
+        "the probability at the larger σ is not trivially 0"
     );
-    assert!(
-        (p.estimate - p_ref).abs() <= Z99 * (p.se.powi(2) + p_se.powi(2)).sqrt(),
-        "P(std)"
-    );
-    assert!(s.variance_reduction(n) >= 5.0, "mean std reduction");
-    assert!(p_ref > 0.0 && p.estimate > 0.0, "the probability is not trivially 0");
 }

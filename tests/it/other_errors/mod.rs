@@ -36,24 +36,30 @@ pub fn parts(study: &Study) -> (Simulator, ErrorModel, AssemblyErrors) {
     (sim, model, errors)
 }
 
-/// Plain direct Monte Carlo of sample `i` at height σ [m]: its installed section built anew and
-/// simulated with the penalty contact from the start (nothing of the multi-fidelity code).
+/// Plain direct Monte Carlo of sample `i` at each height σ of `sigmas` [m]: its installed
+/// section built anew and simulated with the penalty contact from the start (nothing of the
+/// multi-fidelity code).
 pub fn direct_sample(
     sim: &Simulator,
     model: &ErrorModel,
     errors: &AssemblyErrors,
     i: usize,
-    sigma: f64,
-) -> Indicators {
+    sigmas: &[f64],
+) -> Vec<Indicators> {
     let lib = ocrtol::model::ElementLibrary::new();
     let installed = sim
         .installed(&errors.section(&errors.theta(i as u64)), &lib)
         .unwrap();
     let w = model.unit_offsets(i);
-    let mut off = vec![0.0; sim.supports()];
-    for (k, s) in model.support_numbers().iter().enumerate() {
-        off[*s] = sigma * w[k];
-    }
-    let t = installed.simulate_offsets(&off);
-    installed.indicators(&t.force)
+    sigmas
+        .iter()
+        .map(|&sigma| {
+            let mut off = vec![0.0; sim.supports()];
+            for (k, s) in model.support_numbers().iter().enumerate() {
+                off[*s] = sigma * w[k];
+            }
+            let t = installed.simulate_offsets(&off);
+            installed.indicators(&t.force)
+        })
+        .collect()
 }

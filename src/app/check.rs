@@ -96,6 +96,8 @@ pub fn check(study: &Study) -> Result<CheckReport, AppError> {
     // is refused here, as in every run
     crate::errors::ErrorModel::new(&study.errors, &sim.rail.section)
         .map_err(crate::sim::SimError::from)?;
+    // stiffness and position errors against the section and the limits, as every run refuses them
+    super::run::assembly_errors(study, &sim.rail.section)?;
     let build_s = t0.elapsed().as_secs_f64();
     let mut resolved = study.clone();
     resolved.run.x_start_m = Some(sim.x_start);

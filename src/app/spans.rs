@@ -53,6 +53,14 @@ pub fn spans(study: &Study, o: &SpansOptions) -> Result<(SpansReport, PathBuf), 
         identity: Vec::new(),
     };
     let study = prepare(study, &spec)?;
+    if study.errors.has_assembly_errors() {
+        return Err(AppError::BadInput(
+            "errors.support_stiffness / support_position / flange_position: spans judges the \
+             support heights by the exact method and does not take errors that change the system \
+             matrices; run `ocrtol tolerance` per layout for them, or set their levels to 0"
+                .into(),
+        ));
+    }
     // the layouts' keys up front (their models are built by the run itself)
     layout::check_keys(&study)?;
     if let Some(to) = &o.write_layouts {

@@ -174,7 +174,28 @@ fn assembly_design(
             direct_only: false,
         },
     };
-    Ok(mf_design(ctx, errors, settings, heights_alone, obs)?)
+    let d = mf_design(ctx, errors, settings, heights_alone, obs)?;
+    if d.scan.sigma_star == 0.0 {
+        let need = (crate::stats::normal::inv_phi(ctx.limits.confidence)
+            / d.scan
+                .criteria
+                .iter()
+                .map(|c| c.limit)
+                .fold(1.0, f64::min))
+        .ceil();
+        return Err(crate::tolerance::ToleranceError::NominalFails {
+            limit: d.scan.active_limit.clone(),
+            why: format!(
+                "with {} direct simulations the multi-fidelity bound is not within the limit even \
+                 at σ → 0 (its floor z/n: the low-fidelity model is trusted no further than n \
+                 direct samples can check); raise errors.multifidelity.direct_max (and \
+                 direct_min) to at least {need}",
+                d.direct
+            ),
+        }
+        .into());
+    }
+    Ok(d)
 }
 
 /// Writes the run's files and moves them into the output folder, tolerance.json last.

@@ -7,6 +7,7 @@ pub mod figures;
 pub mod files;
 pub mod frontier_figure;
 pub mod html;
+pub mod mf_figure;
 pub(crate) mod inputs;
 pub(crate) mod page;
 pub mod rare_figure;

@@ -36,7 +36,7 @@ pub struct CvEstimate {
     /// Correlation of x and y over the pairs (0 when either is constant there).
     pub rho: f64,
     /// Samples of the direct (high-fidelity) output alone that would give the same standard
-    /// error: Var(y)/se² (n when se is 0).
+    /// error: Var(y)/se² (n when se is 0 or y does not vary over the pairs).
     pub direct_equivalent: f64,
     /// Plain direct mean ȳ_n, for comparison.
     pub direct_mean: f64,
@@ -123,7 +123,8 @@ pub fn estimate(p: &PairSums, x_mean: f64, x_var: f64, big_n: usize, alpha: Alph
         se: var.sqrt(),
         alpha: a,
         rho,
-        direct_equivalent: if var > 0.0 { vy / var } else { n },
+        // with y constant over the pairs there is nothing to compare: n
+        direct_equivalent: if var > 0.0 && vy > 0.0 { vy / var } else { n },
         direct_mean: my,
         low_mean: x_mean,
     }

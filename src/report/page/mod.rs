@@ -3,6 +3,7 @@
 
 mod design_chart;
 mod error_structure;
+mod multifidelity;
 mod limitations;
 mod montecarlo;
 mod section;
@@ -89,6 +90,12 @@ fn figures(r: &Results) -> Result<Vec<Figure>, ReportError> {
     }
     if let Some(t) = &r.tol
         && let Some(fig) = error_structure::figure(&t.file, study(r))?
+    {
+        figs.push(fig);
+    }
+    if let Some(t) = &r.tol
+        && let Some(m) = &t.file.multifidelity
+        && let Some(fig) = multifidelity::figure(m, study(r))?
     {
         figs.push(fig);
     }

@@ -25,6 +25,14 @@ fn mm(v: f64) -> f64 {
 pub(super) fn section(f: &ToleranceFile) -> String {
     let d = &f.design;
     let mut h = String::from("<h2>Tolerance</h2>\n");
+    if let Some(m) = &f.multifidelity {
+        super::multifidelity::section(m, d.k_tolerance, &mut h);
+        let _ = writeln!(
+            h,
+            "<h3>The heights alone (no {}), exact method</h3>",
+            esc(&m.errors)
+        );
+    }
     let of = if !crate::errors::is_structured(&d.error_model) {
         "× σ*"
     } else {

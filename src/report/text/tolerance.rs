@@ -25,7 +25,7 @@ fn prob(p: f64) -> String {
 /// The multi-fidelity answer: σ*, the evidence of every limit, the rounds and the table.
 pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
     let s = &m.scan;
-    let direct = m.direct == m.samples && m.tangent_parameters == 0;
+    let direct = m.method == "direct";
     let mut t = format!(
         "height σ* given {}  {:.3} mm   (active limit: {}; {})\n",
         m.errors,
@@ -53,12 +53,12 @@ pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
     );
     let _ = writeln!(
         t,
-        "  limit              admissible  low fails  direct fails  disagree  estimate  ± se       upper bound  ρ      reduction"
+        "  limit                admissible  low fails  direct fails  disagree  estimate  ± se       upper bound  ρ      reduction"
     );
     for c in &s.criteria {
         let _ = writeln!(
             t,
-            "  {:<18} {:<11} {:>9}  {:>12}  {:>8}  {:<8}  {:<9.2e}  {:<11}  {:<5.3}  {:.1}×",
+            "  {:<20} {:<11} {:>9}  {:>12}  {:>8}  {:<8}  {:<9.2e}  {:<11}  {:<5.3}  {:.1}×",
             c.key,
             prob(c.limit),
             format!("{}/{}", c.low_failing, m.samples),
@@ -84,6 +84,24 @@ pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
             t,
             "  low-fidelity model: affine map + {} tangents, built in {:.1} s; direct simulations {:.1} s",
             m.tangent_parameters, m.tangent_build_s, m.direct_s
+        );
+    }
+    if m.beyond_cap {
+        let _ = writeln!(
+            t,
+            "  caution: σ* reached the direct resolution's cap of {:.3} mm (1.25 × the heights-alone \
+             σ*): a threshold above it read ∞ and may have decided σ*",
+            m.direct_cap * 1e3
+        );
+    }
+    if m.penalty_runs > 0 || m.banded > 0 {
+        let _ = writeln!(
+            t,
+            "  {} penalty simulations resolved direct thresholds beyond a touch of zero before the \
+             window; {} installed section{} ran the banded solver (modes failed the residual check)",
+            m.penalty_runs,
+            m.banded,
+            if m.banded == 1 { "" } else { "s" }
         );
     }
     if !m.table.is_empty() {

@@ -35,6 +35,17 @@ use crate::surrogate::tangent::TangentModel;
 /// Relative change of σ* between two rounds of direct simulations below which n stops growing.
 pub const SIGMA_REL_TOL: f64 = 0.02;
 
+/// Direct thresholds beyond a touch before the window are resolved up to this multiple of the
+/// heights-alone σ* (thresholds above it read ∞: they decide σ* only if the other errors raise
+/// it by more than a quarter, which `MfDesign::beyond_cap` flags).
+pub const DIRECT_CAP_FACTOR: f64 = 1.25;
+
+/// The cap of the direct resolution for a heights-alone σ* [m] (1 m when it is 0 or unknown).
+pub fn direct_cap(heights_alone: f64) -> f64 {
+    let c = DIRECT_CAP_FACTOR * heights_alone;
+    if c.is_finite() && c > 0.0 { c } else { 1.0 }
+}
+
 /// One round of the adaptive choice of n.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Round {
@@ -61,6 +72,19 @@ pub struct Histogram {
 /// The multi-fidelity answer (tolerance.json `multifidelity`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MfDesign {
+    /// `multifidelity`, or `direct` (every sample simulated).
+    pub method: String,
+    /// Penalty simulations that resolved direct thresholds beyond a touch of zero before the
+    /// window.
+    pub penalty_runs: usize,
+    /// Installed sections simulated by the banded solver (their modes failed the residual
+    /// check).
+    pub banded: usize,
+    /// Upper end of the direct resolution beyond touches before the window [m].
+    #[serde(rename = "direct_cap_mm", with = "crate::units::mm")]
+    pub direct_cap: f64,
+    /// Whether σ* reached that cap (a threshold above it read ∞ and may have decided it).
+    pub beyond_cap: bool,
     /// What the errors are, in words.
     pub errors: String,
     /// Stiffness cv [-], support and flange position σ [mm].
@@ -121,15 +145,16 @@ pub fn mf_design(
 ) -> Result<MfDesign, SimError> {
     let criteria = Criteria::new(ctx.limits);
     let big_n = ctx.model.settings().samples;
+    let cap = direct_cap(heights_alone.0);
     if run.direct_only {
-        return direct_design(ctx, &criteria, errors, obs);
+        return direct_design(ctx, &criteria, errors, cap, obs);
     }
     let tangent = TangentModel::build(ctx.surrogate, errors, obs)?;
     let lf = LowFidelity::new(&tangent, ctx, &criteria, errors, big_n, obs);
     let t0 = std::time::Instant::now();
     let n_max = run.direct_max.min(big_n);
     let mut n = run.direct_min.min(n_max);
-    let mut hf = direct_thresholds(ctx, &criteria, errors, 0..n, obs)?;
+    let mut hf = direct_thresholds(ctx, &criteria, errors, 0..n, cap, obs)?;
     let mut s = scan(&criteria, &lf.sigma, &hf.sigma);
     let mut rounds = vec![Round {
         direct: n,
@@ -138,10 +163,12 @@ pub fn mf_design(
     let mut capped = n >= n_max && n < big_n;
     while n < n_max {
         let n2 = (2 * n).min(n_max);
-        let more = direct_thresholds(ctx, &criteria, errors, n..n2, obs)?;
+        let more = direct_thresholds(ctx, &criteria, errors, n..n2, cap, obs)?;
         hf.extend(more);
         let s2 = scan(&criteria, &lf.sigma, &hf.sigma);
-        let settled = (s2.sigma_star - s.sigma_star).abs() <= SIGMA_REL_TOL * s2.sigma_star;
+        // σ* = 0 twice is the 1/n floor of the bound, not a settled answer
+        let settled = s2.sigma_star > 0.0
+            && (s2.sigma_star - s.sigma_star).abs() <= SIGMA_REL_TOL * s2.sigma_star;
         n = n2;
         s = s2;
         rounds.push(Round {
@@ -164,6 +191,7 @@ pub fn mf_design(
             n,
             heights_alone,
             (&s, n),
+            cap,
             obs,
         )?
     } else {
@@ -179,6 +207,11 @@ pub fn mf_design(
         direct: n,
         direct_capped: capped,
         rounds,
+        method: "multifidelity".into(),
+        penalty_runs: hf.penalty_runs,
+        banded: hf.banded,
+        direct_cap: cap,
+        beyond_cap: s.sigma_star >= cap,
         tolerance: criteria.k_tolerance * s.sigma_star * ctx.model.largest_scale(),
         scan: s,
         tangent_parameters: tangent.params().len(),
@@ -195,11 +228,12 @@ fn direct_design(
     ctx: &Context,
     criteria: &Criteria,
     errors: &AssemblyErrors,
+    cap: f64,
     obs: &dyn Observe,
 ) -> Result<MfDesign, SimError> {
     let big_n = ctx.model.settings().samples;
     let t0 = std::time::Instant::now();
-    let hf = direct_thresholds(ctx, criteria, errors, 0..big_n, obs)?;
+    let hf = direct_thresholds(ctx, criteria, errors, 0..big_n, cap, obs)?;
     let s = scan(criteria, &hf.sigma, &hf.sigma);
     let lv = errors.levels();
     Ok(MfDesign {
@@ -214,6 +248,11 @@ fn direct_design(
             direct: big_n,
             sigma_star: s.sigma_star,
         }],
+        method: "direct".into(),
+        penalty_runs: hf.penalty_runs,
+        banded: hf.banded,
+        direct_cap: cap,
+        beyond_cap: s.sigma_star >= cap,
         tolerance: criteria.k_tolerance * s.sigma_star * ctx.model.largest_scale(),
         histogram: samples::histogram(&hf, &hf, s.sigma_star),
         scan: s,

@@ -24,6 +24,10 @@ pub struct SampleSet {
     pub sigma: Vec<Vec<f64>>,
     /// Raw window moments along σ.
     pub moments: Vec<AffineMoments>,
+    /// Penalty simulations run to resolve thresholds beyond a touch before the window.
+    pub penalty_runs: usize,
+    /// Installed sections simulated by the banded solver (their modes failed the check).
+    pub banded: usize,
 }
 
 impl SampleSet {
@@ -31,6 +35,8 @@ impl SampleSet {
     pub fn extend(&mut self, other: SampleSet) {
         self.sigma.extend(other.sigma);
         self.moments.extend(other.moments);
+        self.penalty_runs += other.penalty_runs;
+        self.banded += other.banded;
     }
 
     /// Samples held.
@@ -80,34 +86,93 @@ impl SampleSet {
                 .map(|(t, m)| thresholds(criteria, t, m))
                 .collect(),
             moments: dirs.iter().map(|(_, m)| *m).collect(),
+            penalty_runs: 0,
+            banded: 0,
         }
     }
 }
 
-/// The direct thresholds of samples `ids` (phase "direct simulations").
+/// Bisection steps of a direct threshold beyond a touch before the window: (cap − touch)/2¹⁰,
+/// at most 14 µm at the paper section's cap of 14 mm.
+const BISECTIONS: usize = 10;
+
+/// The direct thresholds of one installed sample: the closed forms, and where its force
+/// touches zero before the window below a threshold (beyond it the window is no longer
+/// affine) that threshold by bisection over (touch, `cap`] with penalty simulations of the
+/// installed section, taking the sample to fail from the first σ at which it fails (as the
+/// exact method's direct root search does); ∞ when it does not fail at `cap`. Returns the
+/// thresholds and the penalty runs taken.
+fn resolved_thresholds(
+    s: &Installed,
+    ctx: &Context,
+    criteria: &Criteria,
+    cap: f64,
+) -> (Vec<f64>, usize) {
+    let touch = s.touches.loss_before;
+    let mut runs = 0;
+    let sigma = affine_thresholds(criteria, &s.touches, &s.moments)
+        .into_iter()
+        .zip(&criteria.list)
+        .map(|(t, &(c, _))| {
+            if t <= touch {
+                return t;
+            }
+            if touch >= cap {
+                // beyond the resolved range: counted as failing from the touch (conservative)
+                return touch;
+            }
+            let mut fails = |sigma: f64| {
+                runs += 1;
+                criteria.fails(c, &s.simulate_at(sigma, ctx.surrogate))
+            };
+            if !fails(cap) {
+                return f64::INFINITY;
+            }
+            let (mut lo, mut hi) = (touch, cap);
+            for _ in 0..BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                if fails(mid) { hi = mid } else { lo = mid }
+            }
+            hi
+        })
+        .collect();
+    (sigma, runs)
+}
+
+/// The direct thresholds of samples `ids` (phase "direct simulations"), resolved by direct
+/// simulation up to `cap` [m] where a touch before the window leaves the closed forms.
 pub fn direct_thresholds(
     ctx: &Context,
     criteria: &Criteria,
     errors: &AssemblyErrors,
     ids: std::ops::Range<usize>,
+    cap: f64,
     obs: &dyn Observe,
 ) -> Result<SampleSet, SimError> {
     let lib = ElementLibrary::new();
     let lv = levels(criteria);
     obs.start("direct simulations", ids.len());
-    let rows: Vec<(Vec<f64>, AffineMoments)> = ids
+    let rows: Vec<(Vec<f64>, AffineMoments, usize, bool)> = ids
         .into_par_iter()
         .map(|i| {
             let theta = errors.theta(i as u64);
             let w = ctx.model.unit_offsets(i);
             let s = Installed::new(ctx.surrogate, errors, &theta, w, lv, &lib)?;
+            let (sigma, runs) = resolved_thresholds(&s, ctx, criteria, cap);
             obs.inc(1);
-            Ok((thresholds(criteria, &s.touches, &s.moments), s.moments))
+            Ok((sigma, s.moments, runs, s.sim.modes().is_none()))
         })
         .collect::<Result<_, SimError>>()?;
     obs.finish();
-    let (sigma, moments) = rows.into_iter().unzip();
-    Ok(SampleSet { sigma, moments })
+    let penalty_runs = rows.iter().map(|r| r.2).sum();
+    let banded = rows.iter().filter(|r| r.3).count();
+    let (sigma, moments) = rows.into_iter().map(|r| (r.0, r.1)).unzip();
+    Ok(SampleSet {
+        sigma,
+        moments,
+        penalty_runs,
+        banded,
+    })
 }
 
 /// Bins of the std histogram.

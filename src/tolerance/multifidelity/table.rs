@@ -83,6 +83,7 @@ pub fn level_table(
     direct: usize,
     heights_alone: (f64, &str),
     result: (&MfScan, usize),
+    cap: f64,
     obs: &dyn Observe,
 ) -> Result<Vec<LevelRow>, SimError> {
     let base = errors.levels();
@@ -111,7 +112,7 @@ pub fn level_table(
         }
         let e = errors.with_levels(lv);
         let low = SampleSet::new(tangent, ctx, criteria, &e, big_n, obs);
-        let hf = direct_thresholds(ctx, criteria, &e, 0..direct, obs)?;
+        let hf = direct_thresholds(ctx, criteria, &e, 0..direct, cap, obs)?;
         let s = scan(criteria, &low.sigma, &hf.sigma);
         out.push(row(s.sigma_star, &s.active_limit, "multifidelity", direct));
     }

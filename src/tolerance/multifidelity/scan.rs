@@ -176,3 +176,44 @@ pub fn scan(criteria: &Criteria, low: &[Vec<f64>], direct: &[Vec<f64>]) -> MfSca
         criteria: report(criteria, &counts, big_n, n),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::LimitSettings;
+
+    // What: the scan on thresholds built by hand. Setup: one criterion (contact loss, limit
+    // 0.5 at 95 %), N = 8 low-fidelity samples with thresholds 1, 2, …, 8 and the first n = 4
+    // simulated directly with 1.5, 2.5, 3.5, 4.5 (each fails a little later than its
+    // low-fidelity twin). Goal: σ* is the first σ (0 or a threshold) at which the bound
+    // ŷ + z·max(se, 1/n), recomputed here from the definitions of the estimator, exceeds 0.5, and
+    // it is neither 0 nor the last threshold (the case is not trivial).
+    #[test]
+    fn scan_stops_at_the_first_inadmissible_threshold() {
+        let limits = LimitSettings {
+            p_loss_max: 0.5,
+            std_max_ratio: None,
+            ..LimitSettings::default()
+        };
+        let criteria = Criteria::new(&limits);
+        let low: Vec<Vec<f64>> = (1..=8).map(|s| vec![f64::from(s)]).collect();
+        let direct: Vec<Vec<f64>> = [1.5, 2.5, 3.5, 4.5].iter().map(|&s| vec![s]).collect();
+        let s = scan(&criteria, &low, &direct);
+        // the bound at σ from the definitions, independently of the scan's counts
+        let bound = |sigma: f64| {
+            let x: Vec<f64> = low.iter().map(|t| f64::from(t[0] <= sigma)).collect();
+            let y: Vec<f64> = direct.iter().map(|t| f64::from(t[0] <= sigma)).collect();
+            let m = x.iter().sum::<f64>() / 8.0;
+            let v = x.iter().map(|a| (a - m).powi(2)).sum::<f64>() / 7.0;
+            let e = estimate(&PairSums::of(&y, &x[..4]), m, v, 8, Alpha::Unit);
+            (e.estimate + inv_phi(0.95) * e.se.max(0.25)).clamp(0.0, 1.0)
+        };
+        let mut points: Vec<f64> = low.iter().chain(&direct).map(|t| t[0]).collect();
+        points.insert(0, 0.0);
+        points.sort_by(f64::total_cmp);
+        let first = points.into_iter().find(|&t| bound(t) > 0.5).unwrap();
+        assert_eq!(s.sigma_star, first);
+        assert!(first > 0.0 && first < 8.0, "{first}");
+        assert_eq!(s.active_limit, "limits.p_loss_max");
+    }
+}

@@ -2,6 +2,7 @@
 //! position): at level 0 they change nothing, the tangent model's remainder is second order,
 //! the multi-fidelity estimates agree with plain direct Monte Carlo, and bad levels are refused.
 
+mod commands;
 mod mf_against_direct;
 mod refused;
 mod tangent_second_order;

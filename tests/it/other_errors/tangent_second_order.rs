@@ -20,7 +20,7 @@ use ocrtol::progress::Silent;
 use ocrtol::surrogate::AffineSurrogate;
 use ocrtol::surrogate::tangent::TangentModel;
 
-fn max_diff(a: &[f64], b: &[f64], win: std::ops::Range<usize>) -> f64 {
+fn rms_diff(a: &[f64], b: &[f64], win: std::ops::Range<usize>) -> f64 {
     let n = win.len() as f64;
     (win.map(|r| (a[r] - b[r]).powi(2)).sum::<f64>() / n).sqrt()
 }
@@ -47,8 +47,8 @@ fn tangent_remainder_is_second_order() {
             let direct = inst.simulate_offsets(&zero).force;
             let low = tangent.shifted_nominal(&th);
             (
-                max_diff(&direct, &low, win.clone()),
-                max_diff(&direct, &nominal, win.clone()),
+                rms_diff(&direct, &low, win.clone()),
+                rms_diff(&direct, &nominal, win.clone()),
             )
         };
         let ((e1, change), (e2, _)) = (err(s), err(s / 2.0));

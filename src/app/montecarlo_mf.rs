@@ -61,7 +61,11 @@ pub(crate) fn command(a: &MontecarloArgs, study: &Study, quiet: bool) -> Result<
     };
     let study = check_options(study, &o)?;
     let bars = Bars::new(o.progress);
-    let method = if direct_only { "direct" } else { "multifidelity" };
+    let method = if direct_only {
+        "direct"
+    } else {
+        "multifidelity"
+    };
     let spec = RunSpec {
         command: "montecarlo",
         result: MF_RESULT,
@@ -78,7 +82,10 @@ pub(crate) fn command(a: &MontecarloArgs, study: &Study, quiet: bool) -> Result<
     let run = Run::new(&study, &spec, &bars)?;
     let sur = run.surrogate(&bars);
     let ctx = run.context(&sur);
-    let errors = run.assembly.as_ref().expect("the study has assembly errors");
+    let errors = run
+        .assembly
+        .as_ref()
+        .expect("the study has assembly errors");
     let m = study.errors.multifidelity_or_default();
     let sigmas: Vec<f64> = study.errors.sigma_mm.iter().map(|s| s * 1e-3).collect();
     let settings = MfRun {

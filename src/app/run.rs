@@ -125,14 +125,28 @@ fn table_levels(study: &Study) -> Vec<(&'static str, Levels)> {
     let base = Levels::of(&study.errors);
     let mut out = Vec::new();
     for (key, p, is_support) in [
-        ("errors.support_position.levels_mm", &study.errors.support_position, true),
-        ("errors.flange_position.levels_mm", &study.errors.flange_position, false),
+        (
+            "errors.support_position.levels_mm",
+            &study.errors.support_position,
+            true,
+        ),
+        (
+            "errors.flange_position.levels_mm",
+            &study.errors.flange_position,
+            false,
+        ),
     ] {
         for l in p.iter().flat_map(|p| p.levels_mm.iter().flatten()) {
             let lv = if is_support {
-                Levels { support_sigma: l * 1e-3, ..base }
+                Levels {
+                    support_sigma: l * 1e-3,
+                    ..base
+                }
             } else {
-                Levels { flange_sigma: l * 1e-3, ..base }
+                Levels {
+                    flange_sigma: l * 1e-3,
+                    ..base
+                }
             };
             out.push((key, lv));
         }

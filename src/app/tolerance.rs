@@ -177,11 +177,7 @@ fn assembly_design(
     let d = mf_design(ctx, errors, settings, heights_alone, obs)?;
     if d.scan.sigma_star == 0.0 {
         let need = (crate::stats::normal::inv_phi(ctx.limits.confidence)
-            / d.scan
-                .criteria
-                .iter()
-                .map(|c| c.limit)
-                .fold(1.0, f64::min))
+            / d.scan.criteria.iter().map(|c| c.limit).fold(1.0, f64::min))
         .ceil();
         return Err(crate::tolerance::ToleranceError::NominalFails {
             limit: d.scan.active_limit.clone(),

@@ -50,8 +50,14 @@ impl Levels {
     pub fn of(e: &ErrorSettings) -> Self {
         Self {
             cv: e.support_stiffness.as_ref().map_or(0.0, |s| s.cv),
-            support_sigma: e.support_position.as_ref().map_or(0.0, |p| p.sigma_mm * 1e-3),
-            flange_sigma: e.flange_position.as_ref().map_or(0.0, |p| p.sigma_mm * 1e-3),
+            support_sigma: e
+                .support_position
+                .as_ref()
+                .map_or(0.0, |p| p.sigma_mm * 1e-3),
+            flange_sigma: e
+                .flange_position
+                .as_ref()
+                .map_or(0.0, |p| p.sigma_mm * 1e-3),
         }
     }
 
@@ -83,8 +89,16 @@ impl AssemblyErrors {
             levels: Levels::of(settings),
             params: Vec::new(),
         };
-        e.check("errors.support_position.sigma_mm", e.levels.support_sigma, e.support_room())?;
-        e.check("errors.flange_position.sigma_mm", e.levels.flange_sigma, e.flange_room())?;
+        e.check(
+            "errors.support_position.sigma_mm",
+            e.levels.support_sigma,
+            e.support_room(),
+        )?;
+        e.check(
+            "errors.flange_position.sigma_mm",
+            e.levels.flange_sigma,
+            e.flange_room(),
+        )?;
         Ok(e.at(e.levels))
     }
 
@@ -118,8 +132,16 @@ impl AssemblyErrors {
 
     /// Checks levels against the section (as [`new`](Self::new) does), naming the key.
     pub fn check_levels(&self, levels: Levels) -> Result<(), ModelError> {
-        self.check("errors.support_position.sigma_mm", levels.support_sigma, self.support_room())?;
-        self.check("errors.flange_position.sigma_mm", levels.flange_sigma, self.flange_room())
+        self.check(
+            "errors.support_position.sigma_mm",
+            levels.support_sigma,
+            self.support_room(),
+        )?;
+        self.check(
+            "errors.flange_position.sigma_mm",
+            levels.flange_sigma,
+            self.flange_room(),
+        )
     }
 
     fn check(&self, key: &str, sigma: f64, room: f64) -> Result<(), ModelError> {
@@ -204,7 +226,12 @@ impl AssemblyErrors {
     pub fn theta(&self, i: u64) -> Vec<f64> {
         let u = self.unit_draws(i);
         let nf = self.free.len();
-        let slot = |s: usize| self.free.iter().position(|&f| f == s).expect("free support");
+        let slot = |s: usize| {
+            self.free
+                .iter()
+                .position(|&f| f == s)
+                .expect("free support")
+        };
         self.params
             .iter()
             .map(|p| match *p {
@@ -237,7 +264,11 @@ impl AssemblyErrors {
 /// The shorter of the two stretches between key points beside `x` [m].
 fn stretch_beside(keys: &[f64], x: f64) -> f64 {
     let i = keys.iter().position(|&k| k == x).expect("a key point");
-    let left = if i > 0 { x - keys[i - 1] } else { f64::INFINITY };
+    let left = if i > 0 {
+        x - keys[i - 1]
+    } else {
+        f64::INFINITY
+    };
     let right = keys.get(i + 1).map_or(f64::INFINITY, |&k| k - x);
     left.min(right)
 }

@@ -282,7 +282,11 @@ impl Mesh {
         }
         let position = |x: &f64| new.iter().position(|k| k == x).map(|i| key_nodes[i]);
         Some(Self {
-            support_node: moved.support_x.iter().map(position).collect::<Option<_>>()?,
+            support_node: moved
+                .support_x
+                .iter()
+                .map(position)
+                .collect::<Option<_>>()?,
             flange_node: moved.flange_x.iter().map(position).collect::<Option<_>>()?,
             node_x,
         })

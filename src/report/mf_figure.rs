@@ -19,7 +19,13 @@ pub fn histogram(h: &Histogram, sigma_mm: f64, title: &str) -> Result<Option<Str
     let width = h.edges_n[1] - h.edges_n[0];
     let density = |c: &[u64], n: u64| -> Vec<f64> {
         c.iter()
-            .map(|&k| if n > 0 { k as f64 / n as f64 / width } else { 0.0 })
+            .map(|&k| {
+                if n > 0 {
+                    k as f64 / n as f64 / width
+                } else {
+                    0.0
+                }
+            })
             .collect()
     };
     let (dl, dd) = (density(&h.low, nl), density(&h.direct, nd));

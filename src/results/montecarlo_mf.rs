@@ -32,7 +32,10 @@ pub fn mf_units() -> Units {
         ("rounds", "-"),
         ("mean_std_n", "N"),
         ("mean_force_n", "N"),
-        ("estimate", "as its quantity (N for the means, - for probabilities)"),
+        (
+            "estimate",
+            "as its quantity (N for the means, - for probabilities)",
+        ),
         ("se", "as its quantity"),
         ("direct_mean", "as its quantity"),
         ("low_mean", "as its quantity"),

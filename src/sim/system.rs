@@ -16,9 +16,8 @@ use super::shared::SharedParts;
 use crate::model::band::BandLdlt;
 use crate::model::modal::modal_basis;
 use crate::model::{
-    ContactSettings, ContactShape, DampingSettings, FlangeSettings, ModelError, Pantograph,
-    ElementLibrary, PantographSettings, RailModel, RailSettings, Section, SectionSettings,
-    invalid,
+    ContactSettings, ContactShape, DampingSettings, ElementLibrary, FlangeSettings, ModelError,
+    Pantograph, PantographSettings, RailModel, RailSettings, Section, SectionSettings, invalid,
 };
 
 /// Everything a single simulation depends on (the physical tables of a study file).
@@ -293,14 +292,15 @@ impl Simulator {
     /// itself it equals this simulator bit for bit.
     pub fn installed(&self, section: &Section, lib: &ElementLibrary) -> Result<Self, SimError> {
         let s = &self.settings;
-        let mesh = self.rail.mesh.follow(&self.rail.section, section).ok_or_else(|| {
-            SimError::Invalid {
+        let mesh = self
+            .rail
+            .mesh
+            .follow(&self.rail.section, section)
+            .ok_or_else(|| SimError::Invalid {
                 key: "errors".into(),
                 value: "moved supports or flanges".into(),
-                why: "the installed section must keep the order of its supports and flanges"
-                    .into(),
-            }
-        })?;
+                why: "the installed section must keep the order of its supports and flanges".into(),
+            })?;
         let rail = RailModel::on_mesh(section, mesh, &s.rail, &s.flange, &s.damping, lib)?;
         let parts = match RailParts::new(&rail, s, self.x_start, self.steps) {
             // random stiffnesses split the clustered modes of a regular rail, and a mode's
@@ -552,7 +552,12 @@ struct RailParts {
 }
 
 impl RailParts {
-    fn new(rail: &RailModel, s: &ModelSettings, x_start: f64, steps: usize) -> Result<Self, SimError> {
+    fn new(
+        rail: &RailModel,
+        s: &ModelSettings,
+        x_start: f64,
+        steps: usize,
+    ) -> Result<Self, SimError> {
         let dt = s.run.dt();
         let speed = s.run.speed();
         let len = rail.section.length();

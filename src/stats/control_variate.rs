@@ -169,8 +169,14 @@ mod tests {
         let m = est.iter().sum::<f64>() / reps as f64;
         let spread = (est.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (reps - 1) as f64).sqrt();
         let se_mean = se.iter().sum::<f64>() / reps as f64;
-        assert!((m - 3.0).abs() < 4.0 * spread / (reps as f64).sqrt(), "mean {m}");
-        assert!((spread / se_mean - 1.0).abs() < 0.15, "spread {spread}, se {se_mean}");
+        assert!(
+            (m - 3.0).abs() < 4.0 * spread / (reps as f64).sqrt(),
+            "mean {m}"
+        );
+        assert!(
+            (spread / se_mean - 1.0).abs() < 0.15,
+            "spread {spread}, se {se_mean}"
+        );
         let r = red.iter().sum::<f64>() / reps as f64;
         let want = 1.0 / (1.0 - 0.99 / 1.04);
         assert!((r / want - 1.0).abs() < 0.15, "reduction {r}, want {want}");

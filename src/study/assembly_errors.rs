@@ -122,7 +122,10 @@ impl MultiFidelitySettings {
             return Err(invalid(
                 "errors.multifidelity.direct_max",
                 self.direct_max,
-                &format!("must be ≥ errors.multifidelity.direct_min = {}", self.direct_min),
+                &format!(
+                    "must be ≥ errors.multifidelity.direct_min = {}",
+                    self.direct_min
+                ),
             ));
         }
         Ok(())

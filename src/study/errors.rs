@@ -128,8 +128,14 @@ impl ErrorSettings {
     /// every result is today's, bit for bit.
     pub fn has_assembly_errors(&self) -> bool {
         self.support_stiffness.as_ref().is_some_and(|s| s.cv > 0.0)
-            || self.support_position.as_ref().is_some_and(|p| p.sigma_mm > 0.0)
-            || self.flange_position.as_ref().is_some_and(|p| p.sigma_mm > 0.0)
+            || self
+                .support_position
+                .as_ref()
+                .is_some_and(|p| p.sigma_mm > 0.0)
+            || self
+                .flange_position
+                .as_ref()
+                .is_some_and(|p| p.sigma_mm > 0.0)
     }
 
     /// The multi-fidelity settings (default when not written).

@@ -46,7 +46,11 @@ impl Method {
 
     /// The method of the heights-alone design beside it: exact for the assembly methods.
     pub fn for_heights(self) -> Method {
-        if self.is_assembly() { Method::Exact } else { self }
+        if self.is_assembly() {
+            Method::Exact
+        } else {
+            self
+        }
     }
 
     /// Its name in files and on the command line.

@@ -3,9 +3,9 @@
 
 mod design_chart;
 mod error_structure;
-mod multifidelity;
 mod limitations;
 mod montecarlo;
+mod multifidelity;
 mod section;
 mod spans;
 mod study_box;

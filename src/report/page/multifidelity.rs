@@ -36,7 +36,12 @@ pub(super) fn section(m: &MfDesign, k: f64, h: &mut String) {
         "<p class=\"answer\">With {}: largest admissible height σ* = {} mm; specify <b>± {} mm</b> \
          (k = {k} × σ*); active limit <code>{}</code>. Found by {how}.</p>",
         esc(&m.errors),
-        num_span(SRC, "/multifidelity/scan/sigma_star_mm", s.sigma_star * 1e3, 3),
+        num_span(
+            SRC,
+            "/multifidelity/scan/sigma_star_mm",
+            s.sigma_star * 1e3,
+            3
+        ),
         num_span(SRC, "/multifidelity/tolerance_mm", m.tolerance * 1e3, 1),
         esc(&s.active_limit)
     );

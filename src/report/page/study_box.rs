@@ -174,11 +174,20 @@ fn errors_text(s: &Study) -> String {
         Distribution::TruncatedNormal => format!("normal truncated at ±{t} σ"),
         Distribution::Uniform => format!("uniform on ±{t} σ"),
     };
-    format!(
+    let mut t = format!(
         "support height offsets δ = σ·A·z, z {dist}, {}, none at the two end supports; σ = {} mm",
         structure_text(e),
         vals("/errors/sigma_mm", &e.sigma_mm)
-    )
+    );
+    if e.has_assembly_errors() {
+        let lv = crate::errors::assembly::Levels::of(e);
+        t.push_str(&format!(
+            "; beside the heights {} (each interior support and flange its own normal draw, \
+             clamped at ±4 std; judged by multi-fidelity Monte Carlo)",
+            esc(&crate::tolerance::multifidelity::describe(lv))
+        ));
+    }
+    t
 }
 
 /// The error structure in words: A = I (independent), a correlation, a long-wave part, classes.

@@ -155,7 +155,11 @@ pub fn mf_table(f: &crate::results::montecarlo_mf::McMfFile) -> String {
                 b.tangent_parameters, b.rounds
             )
         },
-        if b.direct_capped { "; the cap, a limit is still undecided" } else { "" }
+        if b.direct_capped {
+            "; the cap, a limit is still undecided"
+        } else {
+            ""
+        }
     );
     for e in &b.estimates {
         let s = &e.mean_std_n;

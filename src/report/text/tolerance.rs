@@ -105,7 +105,10 @@ pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
         );
     }
     if !m.table.is_empty() {
-        let _ = writeln!(t, "height σ* against each other error's level (the others at the study's):");
+        let _ = writeln!(
+            t,
+            "height σ* against each other error's level (the others at the study's):"
+        );
         for r in &m.table {
             let level = if r.unit.is_empty() {
                 format!("cv {} %", crate::units::short(r.level * 100.0))
@@ -118,7 +121,11 @@ pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
                 r.varied,
                 level,
                 r.sigma_star * 1e3,
-                if r.active_limit.is_empty() { "-" } else { &r.active_limit },
+                if r.active_limit.is_empty() {
+                    "-"
+                } else {
+                    &r.active_limit
+                },
                 match r.method.as_str() {
                     "exact" => "exact, heights alone".to_string(),
                     "result" => "the answer above".to_string(),
@@ -143,11 +150,7 @@ pub fn tolerance_table(f: &ToleranceFile) -> String {
     );
     if let Some(m) = &f.multifidelity {
         t.push_str(&multifidelity_lines(m, r.k_tolerance));
-        let _ = writeln!(
-            t,
-            "\nthe heights alone (no {}), exact method:",
-            m.errors
-        );
+        let _ = writeln!(t, "\nthe heights alone (no {}), exact method:", m.errors);
     }
     let _ = writeln!(
         t,

@@ -267,7 +267,10 @@ fn direct_design(
 pub fn describe(lv: Levels) -> String {
     let mut parts = Vec::new();
     if lv.cv > 0.0 {
-        parts.push(format!("support stiffness cv {} %", crate::units::short(lv.cv * 100.0)));
+        parts.push(format!(
+            "support stiffness cv {} %",
+            crate::units::short(lv.cv * 100.0)
+        ));
     }
     if lv.support_sigma > 0.0 {
         parts.push(format!(

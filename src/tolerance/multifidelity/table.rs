@@ -37,7 +37,10 @@ pub struct LevelRow {
 }
 
 /// The levels of every row: (type key, level in the file's unit, unit, levels).
-fn rows_of(e: &crate::study::ErrorSettings, base: Levels) -> Vec<(&'static str, f64, &'static str, Levels)> {
+fn rows_of(
+    e: &crate::study::ErrorSettings,
+    base: Levels,
+) -> Vec<(&'static str, f64, &'static str, Levels)> {
     let mut rows = Vec::new();
     if let Some(s) = &e.support_stiffness
         && base.cv > 0.0
@@ -100,7 +103,12 @@ pub fn level_table(
             direct,
         };
         if lv == base {
-            out.push(row(result.0.sigma_star, &result.0.active_limit, "result", result.1));
+            out.push(row(
+                result.0.sigma_star,
+                &result.0.active_limit,
+                "result",
+                result.1,
+            ));
             continue;
         }
         if lv.is_zero() {

@@ -62,7 +62,12 @@ fn check(study: &Study, sigmas: &[f64], n_ref: usize, n: usize) {
         .map(|i| {
             direct_sample(&sim, &model, &errors, i, sigmas)
                 .iter()
-                .map(|ind| (ind.std, f64::from(ind.contact_loss || ind.std > r * ind.mean)))
+                .map(|ind| {
+                    (
+                        ind.std,
+                        f64::from(ind.contact_loss || ind.std > r * ind.mean),
+                    )
+                })
                 .collect()
         })
         .collect();
@@ -114,7 +119,10 @@ fn check(study: &Study, sigmas: &[f64], n_ref: usize, n: usize) {
             (p.estimate - p_ref).abs() <= Z99 * (p.se.powi(2) + p_se.powi(2)).sqrt(),
             "P(std) at {sigma}"
         );
-        assert!(s.variance_reduction(n) >= 5.0, "mean std reduction at {sigma}");
+        assert!(
+            s.variance_reduction(n) >= 5.0,
+            "mean std reduction at {sigma}"
+        );
     }
     let last = sigmas.len() - 1;
     assert!(

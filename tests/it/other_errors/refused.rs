@@ -75,9 +75,68 @@ fn methods_that_do_not_fit_the_errors_are_refused() {
     );
     assert_refused(
         "no-errors",
-        &["tolerance", PAPER_STUDY, "--method", "multifidelity", "--out", o],
+        &[
+            "tolerance",
+            PAPER_STUDY,
+            "--method",
+            "multifidelity",
+            "--out",
+            o,
+        ],
         &["--method multifidelity", "has none"],
     );
     assert!(!out.exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+// What: the commands and options that do not take stiffness or position errors. Setup: the
+// short study with stiffness cv 10 %. Goal: each is refused with exit 2, naming the option or
+// key, and leaves no output folder; `check` refuses what the runs refuse.
+#[test]
+fn other_commands_refuse_other_errors() {
+    let body = format!("{SHORT}[errors.support_stiffness]\ncv = 0.1\n");
+    for (tag, extra, must) in [
+        (
+            "mc-surrogate",
+            &["--method", "surrogate"][..],
+            "--method surrogate",
+        ),
+        ("mc-resume", &["--resume"][..], "--resume"),
+        ("mc-rare", &["--rare-events"][..], "--rare-events"),
+        ("mc-inputs", &["--inputs"][..], "--inputs"),
+    ] {
+        let d = tmpdir(tag);
+        let study = d.join("s.toml");
+        std::fs::write(&study, format!("name = \"t\"\n{body}")).unwrap();
+        let out = d.join("out");
+        let mut args = vec![
+            "montecarlo",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        assert_refused(tag, &args, &[must]);
+        assert!(!out.exists(), "{tag}");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+    assert_study_refused(
+        "spans",
+        "spans",
+        "[errors.support_stiffness]\ncv = 0.1\n[spans]\nspan_m = [8.0]\n",
+        &["errors.support_stiffness"],
+    );
+    let d = tmpdir("check-collapse");
+    let study = d.join("s.toml");
+    std::fs::write(
+        &study,
+        format!("name = \"t\"\n{SHORT}[errors.flange_position]\nsigma_mm = 200.0\n"),
+    )
+    .unwrap();
+    assert_refused(
+        "check",
+        &["check", study.to_str().unwrap()],
+        &["errors.flange_position.sigma_mm"],
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -28,9 +28,21 @@ fn rms_diff(a: &[f64], b: &[f64], win: std::ops::Range<usize>) -> f64 {
 #[test]
 fn tangent_remainder_is_second_order() {
     for (name, table, s) in [
-        ("support stiffness", "[errors.support_stiffness]\ncv = 0.1\n", 0.1),
-        ("support position", "[errors.support_position]\nsigma_mm = 20.0\n", 0.1),
-        ("flange position", "[errors.flange_position]\nsigma_mm = 100.0\n", 0.5),
+        (
+            "support stiffness",
+            "[errors.support_stiffness]\ncv = 0.1\n",
+            0.1,
+        ),
+        (
+            "support position",
+            "[errors.support_position]\nsigma_mm = 20.0\n",
+            0.1,
+        ),
+        (
+            "flange position",
+            "[errors.flange_position]\nsigma_mm = 100.0\n",
+            0.5,
+        ),
     ] {
         let study = short_study(table);
         let (sim, _, errors) = parts(&study);
@@ -61,6 +73,8 @@ fn tangent_remainder_is_second_order() {
             e1 < 0.2 * change,
             "{name}: remainder {e1:.3e} N against a change of {change:.3e} N"
         );
-        eprintln!("{name}: remainder {e1:.3e} / {e2:.3e} N, ratio {ratio:.3}, change {change:.3e} N");
+        eprintln!(
+            "{name}: remainder {e1:.3e} / {e2:.3e} N, ratio {ratio:.3}, change {change:.3e} N"
+        );
     }
 }

@@ -54,6 +54,47 @@ pub struct Touches {
     pub filtered_min: f64,
 }
 
+/// Where a record lies: in the window, before it, or after it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Record {
+    Window,
+    Before,
+    After,
+}
+
+impl Record {
+    fn of(r: usize, win: &std::ops::Range<usize>) -> Self {
+        if win.contains(&r) {
+            Record::Window
+        } else if r < win.start {
+            Record::Before
+        } else {
+            Record::After
+        }
+    }
+}
+
+impl Touches {
+    /// Updates the first touches with one record of base force `f` and slope `h` along σ.
+    #[inline]
+    fn record(&mut self, at: Record, f: f64, h: f64, levels: Levels) {
+        if at == Record::Window {
+            touch(&mut self.loss_window, f, h);
+            if let Some(fx) = levels.max_n {
+                touch(&mut self.max, fx - f, -h);
+            }
+            if let Some(fm) = levels.min_n {
+                touch(&mut self.min, f - fm, h);
+            }
+        } else {
+            touch(&mut self.loss_outside, f, h);
+            if at == Record::Before {
+                touch(&mut self.loss_before, f, h);
+            }
+        }
+    }
+}
+
 /// Mean and population variance of a window series that is affine in σ:
 /// mean(σ) = m0 + σ·μ, var(σ) = v0 + 2σ·c + σ²·q.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -203,22 +244,9 @@ impl AffineSurrogate<'_> {
             |_| 0.0,
             |r, row| {
                 let f = self.f_nom[r];
-                let in_win = win.contains(&r);
+                let at = Record::of(r, &win);
                 for (o, &h) in out.iter_mut().zip(row) {
-                    if in_win {
-                        touch(&mut o.loss_window, f, h);
-                        if let Some(fx) = levels.max_n {
-                            touch(&mut o.max, fx - f, -h);
-                        }
-                        if let Some(fm) = levels.min_n {
-                            touch(&mut o.min, f - fm, h);
-                        }
-                    } else {
-                        touch(&mut o.loss_outside, f, h);
-                        if r < win.start {
-                            touch(&mut o.loss_before, f, h);
-                        }
-                    }
+                    o.record(at, f, h, levels);
                 }
             },
         );
@@ -266,21 +294,7 @@ pub fn along_series(
         filtered_min: f64::INFINITY,
     };
     for r in law_from..relevant.min(a.len()) {
-        let (f, s) = (a[r], h[r]);
-        if win.contains(&r) {
-            touch(&mut t.loss_window, f, s);
-            if let Some(fx) = levels.max_n {
-                touch(&mut t.max, fx - f, -s);
-            }
-            if let Some(fm) = levels.min_n {
-                touch(&mut t.min, f - fm, s);
-            }
-        } else {
-            touch(&mut t.loss_outside, f, s);
-            if r < win.start {
-                touch(&mut t.loss_before, f, s);
-            }
-        }
+        t.record(Record::of(r, &win), a[r], h[r], levels);
     }
     (t, series_moments(&a[win.clone()], &h[win]))
 }

@@ -197,29 +197,57 @@ pub fn mf_design(
     } else {
         Vec::new()
     };
-    let lv = errors.levels();
     Ok(MfDesign {
-        errors: describe(lv),
-        stiffness_cv: lv.cv,
-        support_position_mm: lv.support_sigma * 1e3,
-        flange_position_mm: lv.flange_sigma * 1e3,
-        samples: big_n,
-        direct: n,
         direct_capped: capped,
         rounds,
-        method: "multifidelity".into(),
-        penalty_runs: hf.penalty_runs,
-        banded: hf.banded,
-        direct_cap: cap,
-        beyond_cap: s.sigma_star >= cap,
-        tolerance: criteria.k_tolerance * s.sigma_star * ctx.model.largest_scale(),
-        scan: s,
         tangent_parameters: tangent.params().len(),
         tangent_build_s: tangent.build_s,
         direct_s,
         histogram,
         table,
+        ..assemble(ctx, &criteria, errors, "multifidelity", &hf, s, cap)
     })
+}
+
+/// The answer of `s` from the direct samples `hf` (rounds, timings, histogram and table left
+/// empty for the caller).
+fn assemble(
+    ctx: &Context,
+    criteria: &Criteria,
+    errors: &AssemblyErrors,
+    method: &str,
+    hf: &samples::SampleSet,
+    s: MfScan,
+    cap: f64,
+) -> MfDesign {
+    let lv = errors.levels();
+    MfDesign {
+        method: method.into(),
+        errors: describe(lv),
+        stiffness_cv: lv.cv,
+        support_position_mm: lv.support_sigma * 1e3,
+        flange_position_mm: lv.flange_sigma * 1e3,
+        samples: ctx.model.settings().samples,
+        direct: hf.len(),
+        direct_capped: false,
+        rounds: Vec::new(),
+        penalty_runs: hf.penalty_runs,
+        banded: hf.banded,
+        direct_cap: cap,
+        beyond_cap: s.sigma_star >= cap,
+        tolerance: criteria.k_tolerance * s.sigma_star * ctx.model.largest_scale(),
+        histogram: Histogram {
+            edges_n: Vec::new(),
+            low: Vec::new(),
+            direct: Vec::new(),
+            lost: (0, 0),
+        },
+        scan: s,
+        tangent_parameters: 0,
+        tangent_build_s: 0.0,
+        direct_s: 0.0,
+        table: Vec::new(),
+    }
 }
 
 /// Every sample simulated directly: the scan with the direct samples as their own
@@ -235,31 +263,14 @@ fn direct_design(
     let t0 = std::time::Instant::now();
     let hf = direct_thresholds(ctx, criteria, errors, 0..big_n, cap, obs)?;
     let s = scan(criteria, &hf.sigma, &hf.sigma);
-    let lv = errors.levels();
     Ok(MfDesign {
-        errors: describe(lv),
-        stiffness_cv: lv.cv,
-        support_position_mm: lv.support_sigma * 1e3,
-        flange_position_mm: lv.flange_sigma * 1e3,
-        samples: big_n,
-        direct: big_n,
-        direct_capped: false,
         rounds: vec![Round {
             direct: big_n,
             sigma_star: s.sigma_star,
         }],
-        method: "direct".into(),
-        penalty_runs: hf.penalty_runs,
-        banded: hf.banded,
-        direct_cap: cap,
-        beyond_cap: s.sigma_star >= cap,
-        tolerance: criteria.k_tolerance * s.sigma_star * ctx.model.largest_scale(),
         histogram: samples::histogram(&hf, &hf, s.sigma_star),
-        scan: s,
-        tangent_parameters: 0,
-        tangent_build_s: 0.0,
         direct_s: t0.elapsed().as_secs_f64(),
-        table: Vec::new(),
+        ..assemble(ctx, criteria, errors, "direct", &hf, s, cap)
     })
 }
 

@@ -12,8 +12,9 @@
 //! samples), so 12 mm, beside σ*, is where the probability is compared non-trivially.
 //! Goal: |MF − direct| ≤ 2.576·√(se_MF² + se_direct²) for both quantities at every σ; for the
 //! mean window std the plain direct samples the MF estimate is worth (Var(y)/se²) are at least
-//! 5 × n; at the larger σ the direct probability is > 0. The factors are printed (the
-//! probability's is reported, not asserted: for a rare indicator it is near 1 at n = 200).
+//! 5 × n; at the larger σ the direct probability is > 0. The probability's factor is asserted
+//! (≥ 5) at paper scale at 12 mm, where it measured 11.1×; on the short section, and at 8 mm
+//! where the event is rare, it is printed only (1.0× and 2.7× on the short section).
 
 use rayon::prelude::*;
 
@@ -32,7 +33,7 @@ const Z99: f64 = 2.5758;
 fn multifidelity_agrees_with_direct_monte_carlo() {
     let mut study = short_study(STIFFNESS);
     study.errors.samples = 2000;
-    check(&study, &[0.008, 0.010], 2000, 200);
+    check(&study, &[0.008, 0.010], 2000, 200, None);
 }
 
 #[test]
@@ -41,7 +42,8 @@ fn multifidelity_agrees_with_direct_monte_carlo_paper_scale() {
     let text = std::fs::read_to_string(crate::common::PAPER_STUDY).unwrap();
     let mut study = Study::from_toml(&format!("{text}\n{STIFFNESS}")).unwrap();
     study.errors.samples = 10_000;
-    check(&study, &[0.008, 0.012], 2000, 200);
+    // measured: 11.1× for P(std > 0.3 mean) at 12 mm (ρ 0.966)
+    check(&study, &[0.008, 0.012], 2000, 200, Some(5.0));
 }
 
 fn mean_se(v: &[f64]) -> (f64, f64) {
@@ -51,7 +53,9 @@ fn mean_se(v: &[f64]) -> (f64, f64) {
     (m, (var / n).sqrt())
 }
 
-fn check(study: &Study, sigmas: &[f64], n_ref: usize, n: usize) {
+/// `p_reduction`: the reduction the probability's estimate must reach at the last σ (None: only
+/// printed).
+fn check(study: &Study, sigmas: &[f64], n_ref: usize, n: usize, p_reduction: Option<f64>) {
     // plain direct Monte Carlo with another seed
     let mut other = study.clone();
     other.errors.seed += 1;
@@ -123,6 +127,9 @@ fn check(study: &Study, sigmas: &[f64], n_ref: usize, n: usize) {
             s.variance_reduction(n) >= 5.0,
             "mean std reduction at {sigma}"
         );
+        if let Some(r) = p_reduction.filter(|_| k + 1 == sigmas.len()) {
+            assert!(p.variance_reduction(n) >= r, "P(std) reduction at {sigma}");
+        }
     }
     let last = sigmas.len() - 1;
     assert!(

@@ -61,7 +61,7 @@ pub(super) fn section(m: &MfDesign, k: f64, h: &mut String) {
         let _ = writeln!(
             h,
             "<tr><td><code>{}</code></td><td>{}</td><td>{} / {}</td><td>{} / {}</td><td>{}</td>\
-             <td>{:.4}</td><td>{:.2e}</td><td>{:.4}</td><td>{:.3}</td><td>{:.1}</td></tr>",
+             <td>{:.4}</td><td>{:.2e}</td><td>{:.4}</td><td>{}</td><td>{:.1}</td></tr>",
             esc(&c.key),
             c.limit,
             c.low_failing,
@@ -72,7 +72,7 @@ pub(super) fn section(m: &MfDesign, k: f64, h: &mut String) {
             c.mf.estimate,
             c.mf.se,
             c.upper_bound,
-            c.mf.rho,
+            crate::report::text::tolerance::rho(c.mf.rho, c.direct_failing),
             c.mf.variance_reduction(m.direct)
         );
     }

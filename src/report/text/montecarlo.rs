@@ -181,11 +181,11 @@ pub fn mf_table(f: &crate::results::montecarlo_mf::McMfFile) -> String {
         for (key, p, upper) in &e.exceedance {
             let _ = writeln!(
                 t,
-                "    {key:<22} P = {:.4} ± {:.4}, upper bound {:.4} (ρ {:.3}, {:.1}×)",
+                "    {key:<22} P = {:.4} ± {:.4}, upper bound {:.4} (ρ {}, {:.1}×)",
                 p.estimate,
                 p.se,
                 upper,
-                p.rho,
+                super::tolerance::rho(p.rho, u64::from(p.direct_mean > 0.0)),
                 p.variance_reduction(e.direct)
             );
         }

@@ -22,6 +22,16 @@ fn prob(p: f64) -> String {
     }
 }
 
+/// ρ as the tables print it: "–" when no direct sample fails (the correlation of an indicator
+/// that never fires is undefined; the estimator reports 0).
+pub(crate) fn rho(rho: f64, direct_failing: u64) -> String {
+    if direct_failing == 0 {
+        "–".into()
+    } else {
+        format!("{rho:.3}")
+    }
+}
+
 /// The multi-fidelity answer: σ*, the evidence of every limit, the rounds and the table.
 pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
     let s = &m.scan;
@@ -58,7 +68,7 @@ pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
     for c in &s.criteria {
         let _ = writeln!(
             t,
-            "  {:<20} {:<11} {:>9}  {:>12}  {:>8}  {:<8}  {:<9.2e}  {:<11}  {:<5.3}  {:.1}×",
+            "  {:<20} {:<11} {:>9}  {:>12}  {:>8}  {:<8}  {:<9.2e}  {:<11}  {:<5}  {:.1}×",
             c.key,
             prob(c.limit),
             format!("{}/{}", c.low_failing, m.samples),
@@ -67,7 +77,7 @@ pub fn multifidelity_lines(m: &MfDesign, k: f64) -> String {
             prob(c.mf.estimate),
             c.mf.se,
             prob(c.upper_bound),
-            c.mf.rho,
+            rho(c.mf.rho, c.direct_failing),
             c.mf.variance_reduction(m.direct)
         );
     }

@@ -80,10 +80,14 @@ impl SampleSet {
         let dirs = tangent.directions(&thetas, &ws, levels(criteria));
         obs.inc(n);
         obs.finish();
+        // the window's closed forms, not capped at a touch before the window: the direct side
+        // resolves such a touch by simulation and mostly finds no failure (on the paper section
+        // every such sample passed), so the uncapped thresholds correlate better with it; a
+        // control variate may be any function of the sample
         Self {
             sigma: dirs
                 .iter()
-                .map(|(t, m)| thresholds(criteria, t, m))
+                .map(|(t, m)| affine_thresholds(criteria, t, m))
                 .collect(),
             moments: dirs.iter().map(|(_, m)| *m).collect(),
             penalty_runs: 0,

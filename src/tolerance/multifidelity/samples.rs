@@ -51,9 +51,8 @@ impl SampleSet {
 }
 
 /// A sample's thresholds from its touches and moments: the closed forms, each capped at the
-/// first touch of zero before the window (beyond it the window is no longer affine; the
-/// sample then counts as failing: conservative, where the exact method of the heights alone
-/// simulates it).
+/// first touch of zero before the window (beyond it the window is no longer affine). Only
+/// `direct_values` uses it, for a σ below that touch, where the cap changes nothing.
 fn thresholds(criteria: &Criteria, t: &Touches, m: &AffineMoments) -> Vec<f64> {
     affine_thresholds(criteria, t, m)
         .into_iter()

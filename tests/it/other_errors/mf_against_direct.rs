@@ -13,8 +13,8 @@
 //! Goal: |MF − direct| ≤ 2.576·√(se_MF² + se_direct²) for both quantities at every σ; for the
 //! mean window std the plain direct samples the MF estimate is worth (Var(y)/se²) are at least
 //! 5 × n; at the larger σ the direct probability is > 0. The probability's factor is asserted
-//! (≥ 5) at paper scale at 12 mm, where it measured 11.1×; on the short section, and at 8 mm
-//! where the event is rare, it is printed only (1.0× and 2.7× on the short section).
+//! (≥ 5) at paper scale at 12 mm, where it measured 53.3× (ρ 1.000); on the short section, and
+//! at 8 mm where the event is rare, it is printed only (1.0× and 2.7× on the short section).
 
 use rayon::prelude::*;
 
@@ -42,7 +42,7 @@ fn multifidelity_agrees_with_direct_monte_carlo_paper_scale() {
     let text = std::fs::read_to_string(crate::common::PAPER_STUDY).unwrap();
     let mut study = Study::from_toml(&format!("{text}\n{STIFFNESS}")).unwrap();
     study.errors.samples = 10_000;
-    // measured: 11.1× for P(std > 0.3 mean) at 12 mm (ρ 0.966)
+    // measured: 53.3× for P(std > 0.3 mean) at 12 mm (ρ 1.000)
     check(&study, &[0.008, 0.012], 2000, 200, Some(5.0));
 }
 

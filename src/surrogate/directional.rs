@@ -75,6 +75,17 @@ impl Record {
 }
 
 impl Touches {
+    /// No level reached at any σ (every touch ∞): where the records start.
+    pub const NEVER: Touches = Touches {
+        loss_window: f64::INFINITY,
+        loss_outside: f64::INFINITY,
+        loss_before: f64::INFINITY,
+        max: f64::INFINITY,
+        min: f64::INFINITY,
+        filtered_max: f64::INFINITY,
+        filtered_min: f64::INFINITY,
+    };
+
     /// Updates the first touches with one record of base force `f` and slope `h` along σ.
     #[inline]
     fn record(&mut self, at: Record, f: f64, h: f64, levels: Levels) {
@@ -225,16 +236,7 @@ impl AffineSurrogate<'_> {
         let nb = zs.len();
         let nk = self.free.len();
         let mut batch = Batch::new(zs, nk);
-        let never = Touches {
-            loss_window: f64::INFINITY,
-            loss_outside: f64::INFINITY,
-            loss_before: f64::INFINITY,
-            max: f64::INFINITY,
-            min: f64::INFINITY,
-            filtered_max: f64::INFINITY,
-            filtered_min: f64::INFINITY,
-        };
-        let mut out = vec![never; nb];
+        let mut out = vec![Touches::NEVER; nb];
         let win = self.sim.window_steps.clone();
         let lf = self.sim.law_from();
         // slope only: base 0 gives h(r) = g(r)·z
@@ -284,15 +286,7 @@ pub fn along_series(
     relevant: usize,
     levels: Levels,
 ) -> (Touches, AffineMoments) {
-    let mut t = Touches {
-        loss_window: f64::INFINITY,
-        loss_outside: f64::INFINITY,
-        loss_before: f64::INFINITY,
-        max: f64::INFINITY,
-        min: f64::INFINITY,
-        filtered_max: f64::INFINITY,
-        filtered_min: f64::INFINITY,
-    };
+    let mut t = Touches::NEVER;
     for r in law_from..relevant.min(a.len()) {
         t.record(Record::of(r, &win), a[r], h[r], levels);
     }

@@ -6,7 +6,8 @@
 //! multi-fidelity samples): each installed section built anew and simulated with the penalty
 //! contact from the start. Multi-fidelity: N low-fidelity samples, the first n simulated
 //! directly (`tolerance::multifidelity::estimate_at`). The CI version takes the short section
-//! (twelve 8 m spans) at σ = 8 and 10 mm, N = 2 000, n = 200; the paper-scale one
+//! (twelve 8 m spans) at σ = 8 and 10 mm, N = 2 000, n = 200, against 1 000 direct samples
+//! (half the 2 000, to keep CI short); the paper-scale one
 //! (`scripts/validate`) the paper section at σ = 8 mm (the issue's) and 12 mm, N = 10 000,
 //! n = 200. On the paper section P(std > 0.3 mean) is about 0 at 8 mm (0 of 2 000 direct
 //! samples), so 12 mm, beside σ*, is where the probability is compared non-trivially.
@@ -33,7 +34,7 @@ const Z99: f64 = 2.5758;
 fn multifidelity_agrees_with_direct_monte_carlo() {
     let mut study = short_study(STIFFNESS);
     study.errors.samples = 2000;
-    check(&study, &[0.008, 0.010], 2000, 200, None);
+    check(&study, &[0.008, 0.010], 1000, 200, None);
 }
 
 #[test]
